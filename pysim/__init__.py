@@ -1,0 +1,1 @@
+"""Analysis harness for the SpurGearPair FMU (driven through fmpy)."""

@@ -1,0 +1,101 @@
+"""Parameter sets of the dimensionless spur-gear pair.
+
+The names are the FMU's public variable names; the defaults are the seed
+study's Table 1 (``zeta = 0.02``, ``Omega = 0.7``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+#: Model parameters that can be swept, in the FMU's order.
+MODEL_PARAMETERS = ("zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi")
+
+
+class ParameterError(ValueError):
+    """A parameter value outside its allowed range (message names both)."""
+
+
+@dataclass(frozen=True)
+class GearParams:
+    """Dimensionless gear-pair parameters.
+
+    Attributes
+    ----------
+    zeta : float
+        Damping ratio, ``zeta >= 0``.
+    Omega : float
+        Mesh (excitation) frequency over the natural frequency, ``> 0``.
+    Fm : float
+        Mean external force over ``km * bh``.
+    Fah : float
+        Transmission-error amplitude over ``bh``.
+    a : float
+        Stiffness increment in double-tooth contact, ``a > -1``.
+    b : float
+        Stiffness decrement in single-tooth contact, ``b < 1``.
+    eps : float
+        Contact ratio, ``1 < eps < 2``.
+    phi : float
+        Phase of the transmission error (rad).
+    """
+
+    zeta: float = 0.02
+    Omega: float = 0.7
+    Fm: float = 0.1
+    Fah: float = 0.2
+    a: float = 0.116
+    b: float = 0.414
+    eps: float = 1.68
+    phi: float = 0.0
+
+    def __post_init__(self) -> None:
+        for field in fields(self):
+            value = getattr(self, field.name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ParameterError(f"{field.name} = {value!r} is not a finite number")
+        checks = (
+            ("zeta", self.zeta >= 0, "zeta >= 0"),
+            ("Omega", self.Omega > 0, "Omega > 0"),
+            ("a", self.a > -1, "a > -1 (double-tooth stiffness 1 + a must be positive)"),
+            ("b", self.b < 1, "b < 1 (single-tooth stiffness 1 - b must be positive)"),
+            ("eps", 1 < self.eps < 2, "1 < eps < 2"),
+        )
+        for name, ok, allowed in checks:
+            if not ok:
+                raise ParameterError(f"{name} = {getattr(self, name)!r} is outside the allowed range: {allowed}")
+
+    @property
+    def period(self) -> float:
+        """Excitation (mesh) period ``2 pi / Omega`` in dimensionless time."""
+        return 2.0 * math.pi / self.Omega
+
+    @property
+    def switch_offset(self) -> float:
+        """Time within a mesh period at which stiffness drops to ``1 - b``."""
+        return (self.eps - 1.0) * self.period
+
+    def stiffness(self, tau: float) -> float:
+        """Mesh stiffness ``k(tau)`` (seed convention: double-tooth part first)."""
+        offset = tau - math.floor(tau / self.period) * self.period
+        return 1.0 + self.a if offset < self.switch_offset else 1.0 - self.b
+
+    def with_value(self, name: str, value: float) -> "GearParams":
+        """Copy with one parameter changed (validated)."""
+        if name not in MODEL_PARAMETERS:
+            raise ParameterError(f"unknown parameter {name!r}; allowed: {', '.join(MODEL_PARAMETERS)}")
+        return replace(self, **{name: float(value)})
+
+    def as_dict(self) -> dict[str, float]:
+        """Mapping of FMU variable name to value."""
+        return asdict(self)
+
+
+def dead_zone(x: float) -> float:
+    """Backlash function ``f(X)``: ``X - 1`` above 1, ``0`` inside, ``X + 1`` below -1."""
+    if x > 1.0:
+        return x - 1.0
+    if x < -1.0:
+        return x + 1.0
+    return 0.0
