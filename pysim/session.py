@@ -1,0 +1,201 @@
+"""One loaded SpurGearPair FMU per process, reused for every run.
+
+The FMU is extracted, its model description read and a Co-Simulation
+instance created once; every run resets that instance with ``fmi2Reset``.
+The per-period hot path calls the FMU's ``fmi2DoStep`` and ``fmi2GetReal``
+through ctypes with preallocated buffers, so a Poincaré point costs two
+foreign calls and no Python object construction beyond the results.
+"""
+
+from __future__ import annotations
+
+import atexit
+import ctypes
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import fmpy
+from fmpy import calloc, free
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy.logging import addLoggerProxy
+
+from .params import GearParams
+
+#: Where ``make fmu`` puts the FMU; override with the environment variable.
+DEFAULT_FMU = Path(__file__).resolve().parent.parent / "build" / "SpurGearPair.fmu"
+
+SOLVERS = {"cvode": 1, "exact": 2}
+
+#: Outputs read after every step, in this order.
+STEP_OUTPUTS = ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")
+STEP_COUNTERS = ("contact", "nContact", "nGrazing")
+
+
+class FmuError(RuntimeError):
+    """The FMU refused a call; the message is the FMU's own explanation."""
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Co-Simulation integrator choice.
+
+    Attributes
+    ----------
+    solver : str
+        ``"exact"`` (closed-form piecewise-linear, default) or ``"cvode"``.
+    rtol, atol : float
+        CVODE tolerances (ignored by the exact solver).
+    """
+
+    solver: str = "exact"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+
+    def __post_init__(self) -> None:
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver = {self.solver!r} is not allowed; choose one of {', '.join(SOLVERS)}")
+        for name in ("rtol", "atol"):
+            value = getattr(self, name)
+            if not (value > 0):
+                raise ValueError(f"{name} = {value!r} is outside the allowed range: {name} > 0")
+
+
+class FmuSession:
+    """A loaded FMU with one reusable Co-Simulation instance.
+
+    Parameters
+    ----------
+    fmu_path : str or Path, optional
+        The ``.fmu`` file; default ``build/SpurGearPair.fmu`` or ``$SPURGEAR_FMU``.
+    """
+
+    def __init__(self, fmu_path: str | os.PathLike | None = None) -> None:
+        path = Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+        if not path.is_file():
+            raise FileNotFoundError(f"FMU not found at {path}; build it with `make fmu`")
+        self.fmu_path = path
+        self.unzip_dir = fmpy.extract(str(path))
+        atexit.register(shutil.rmtree, self.unzip_dir, True)
+        self.model_description = fmpy.read_model_description(self.unzip_dir)
+        self.vr = {v.name: v.valueReference for v in self.model_description.modelVariables}
+        self.messages: list[str] = []
+        self._callbacks = self._make_callbacks()
+        self.slave = self._new_slave("pysim")
+        self._initialized = False
+        self._time = 0.0
+        self._bind_fast_path()
+
+    # ------------------------------------------------------------------ set-up
+    def _make_callbacks(self) -> fmi2CallbackFunctions:
+        def log(env, instance, status, category, message):
+            self.messages.append(message.decode("utf-8", "replace"))
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        # fmpy's C proxy formats the FMU's printf-style message before Python sees it
+        addLoggerProxy(ctypes.byref(callbacks))
+        return callbacks
+
+    def _new_slave(self, name: str) -> FMU2Slave:
+        md = self.model_description
+        slave = FMU2Slave(
+            guid=md.guid,
+            unzipDirectory=self.unzip_dir,
+            modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName=name,
+        )
+        slave.instantiate(callbacks=self._callbacks, loggingOn=False)
+        return slave
+
+    def _bind_fast_path(self) -> None:
+        dll = self.slave.dll
+        self._do_step = dll.fmi2DoStep
+        self._get_real = dll.fmi2GetReal
+        self._get_integer = dll.fmi2GetInteger
+        self._component = self.slave.component
+        n_real, n_int = len(STEP_OUTPUTS), len(STEP_COUNTERS)
+        self._real_vrs = (ctypes.c_uint * n_real)(*(self.vr[n] for n in STEP_OUTPUTS))
+        self._int_vrs = (ctypes.c_uint * n_int)(*(self.vr[n] for n in STEP_COUNTERS))
+        self._real_buf = (ctypes.c_double * n_real)()
+        self._int_buf = (ctypes.c_int * n_int)()
+        self._n_real, self._n_int = n_real, n_int
+
+    # ------------------------------------------------------------------ runs
+    def _fail(self, what: str) -> FmuError:
+        message = self.messages[-1] if self.messages else "no message"
+        self._initialized = False
+        return FmuError(f"{what}: {message}")
+
+    def start(
+        self,
+        params: GearParams,
+        x0: float = 0.0,
+        v0: float = 0.0,
+        settings: SolverSettings = SolverSettings(),
+        start_time: float = 0.0,
+    ) -> None:
+        """Reset the instance and initialise it at ``start_time`` from ``(x0, v0)``.
+
+        Raises
+        ------
+        FmuError
+            When the FMU refuses a value (the message names it and its range).
+        """
+        slave = self.slave
+        self.messages.clear()
+        try:
+            slave.reset()
+            names = list(params.as_dict()) + ["X", "V", "rtol", "atol"]
+            values = list(params.as_dict().values()) + [x0, v0, settings.rtol, settings.atol]
+            slave.setReal([self.vr[n] for n in names], values)
+            slave.setInteger([self.vr["solver"]], [SOLVERS[settings.solver]])
+            slave.setupExperiment(startTime=start_time)
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+        except Exception as exc:  # fmpy raises a bare exception type per status
+            raise self._fail("the FMU refused the run set-up") from exc
+        self._initialized = True
+        self._time = start_time
+
+    def step(self, h: float) -> tuple[float, ...]:
+        """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
+        status = self._do_step(self._component, self._time, h, 1)
+        if status > 1:
+            raise self._fail(f"fmi2DoStep at tau = {self._time:.17g}")
+        self._time += h
+        self._get_real(self._component, self._real_vrs, self._n_real, self._real_buf)
+        return tuple(self._real_buf)
+
+    def counters(self) -> tuple[int, ...]:
+        """Current :data:`STEP_COUNTERS` values (contact, nContact, nGrazing)."""
+        self._get_integer(self._component, self._int_vrs, self._n_int, self._int_buf)
+        return tuple(self._int_buf)
+
+    def read(self, names: list[str]) -> list[float]:
+        """Read Real variables by name (slow path, for outputs not in the hot loop)."""
+        return self.slave.getReal([self.vr[n] for n in names])
+
+    @property
+    def time(self) -> float:
+        return self._time
+
+
+_SESSIONS: dict[str, FmuSession] = {}
+
+
+def get_session(fmu_path: str | os.PathLike | None = None) -> FmuSession:
+    """The per-process FMU session for ``fmu_path`` (created on first use)."""
+    key = str(Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU).resolve())
+    if key not in _SESSIONS:
+        _SESSIONS[key] = FmuSession(key)
+    return _SESSIONS[key]
