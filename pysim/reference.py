@@ -259,9 +259,9 @@ def _store_samples(record: _Record, dense: Callable, t_a: float, t_end: float) -
     times = record.sample_t
     start = record.sample_next
     stop = start + int(np.searchsorted(times[start:], t_end, side="left"))
-    for s in times[start:stop]:
-        if s >= t_a:
-            record.sample_y.append(np.asarray(dense(s), dtype=float))
+    # Earlier legs consumed every sample before t_a, so the slice starts there.
+    if stop > start:
+        record.sample_y.append(np.asarray(dense(times[start:stop]), dtype=float).T)
     record.sample_next = stop
 
 

@@ -1,0 +1,121 @@
+"""One parameter point analysed: orbit, motion label, impact type.
+
+Which attractor a run lands on can depend on the integration error when the
+transient is long and chaotic and attractors coexist. With ``probe`` set,
+the point is run a second time from initial conditions perturbed by a tiny
+amount (far below any physical tolerance); if the two runs end on different
+attractors the point is flagged ``sensitive`` instead of quietly reporting
+one of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .classify import Classification, classify
+from .impact import impact_type
+from .orbit import Orbit, OrbitSettings, integrate_orbit
+from .params import GearParams
+from .session import SolverSettings
+
+#: Size of the initial-condition perturbation used to probe sensitivity.
+PROBE_PERTURBATION = 1e-9
+
+
+@dataclass
+class PointResult:
+    """Everything computed at one parameter point.
+
+    Attributes
+    ----------
+    orbit : Orbit
+    motion : Classification
+    impact : str
+        Impact type of the sampled window (see :mod:`pysim.impact`).
+    sensitive : bool or None
+        True when a perturbed run ended on a different attractor, None when not probed.
+    probe_label : str or None
+        Label of the perturbed run.
+    """
+
+    orbit: Orbit
+    motion: Classification
+    impact: str
+    sensitive: bool | None = None
+    probe_label: str | None = None
+
+    @property
+    def label(self) -> str:
+        return self.motion.label
+
+    def row(self) -> dict[str, object]:
+        """Flat record for tables (CSV/JSON)."""
+        o = self.orbit
+        return {
+            "label": self.motion.label,
+            "period": self.motion.period,
+            "lle": o.lle,
+            "k01": self.motion.k01,
+            "impact": self.impact,
+            "x_min": o.x_min,
+            "x_max": o.x_max,
+            "sensitive": self.sensitive,
+            "probe_label": self.probe_label,
+            "reason": self.motion.reason,
+        }
+
+
+def same_attractor(a: Orbit, b: Orbit, motion_a: Classification, motion_b: Classification,
+                   rel_tol: float = 1e-4) -> bool:
+    """Whether two sampled orbits lie on the same attractor.
+
+    Periodic orbits match when their labels agree and every Poincaré point of
+    one lies within ``rel_tol`` (relative to the attractor size) of a point of
+    the other; aperiodic ones when the labels agree and their X ranges overlap
+    to within 10 %.
+    """
+    if motion_a.label != motion_b.label:
+        return False
+    pa, pb = a.poincare, b.poincare
+    size = max(np.ptp(pa[:, 0]), np.ptp(pb[:, 0]), a.x_max - a.x_min, 1e-3)
+    if motion_a.period:
+        n = motion_a.period
+        d = np.linalg.norm(pa[-n:, None, :] - pb[None, -n:, :], axis=2)
+        return bool(d.min(axis=1).max() <= rel_tol * size)
+    return bool(abs(a.x_min - b.x_min) <= 0.1 * size and abs(a.x_max - b.x_max) <= 0.1 * size)
+
+
+def analyse_point(
+    params: GearParams,
+    x0: float = 0.0,
+    v0: float = 0.0,
+    orbit: OrbitSettings = OrbitSettings(),
+    solver: SolverSettings = SolverSettings(),
+    probe: bool = False,
+    seed: int = 0,
+) -> PointResult:
+    """Integrate, classify and type the impacts of one parameter point.
+
+    Parameters
+    ----------
+    params : GearParams
+    x0, v0 : float
+        Initial conditions.
+    orbit : OrbitSettings
+    solver : SolverSettings
+    probe : bool
+        Also run from ``(x0 + 1e-9, v0)`` and flag a different attractor.
+    seed : int
+        Seed of the 0-1 test.
+    """
+    result = integrate_orbit(params, x0, v0, orbit, solver)
+    motion = classify(result.poincare, result.lle, seed=seed, scale=result.x_max - result.x_min)
+    point = PointResult(result, motion, impact_type(result.x_min, result.x_max))
+    if probe:
+        other = integrate_orbit(params, x0 + PROBE_PERTURBATION, v0, orbit, solver)
+        other_motion = classify(other.poincare, other.lle, seed=seed, scale=other.x_max - other.x_min)
+        point.sensitive = not same_attractor(result, other, motion, other_motion)
+        point.probe_label = other_motion.label
+    return point

@@ -1,0 +1,162 @@
+"""Orbits of the gear pair through the FMU: Poincaré points, extremes, LLE.
+
+One Co-Simulation step of one excitation period ``T = 2 pi / Omega`` gives
+one Poincaré point; the FMU reports the exact extremes of ``X`` over the
+step and the log growth of the flow's tangent vector, whose time average
+over the sampled window is the largest Lyapunov exponent.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .params import GearParams
+from .session import FmuSession, SolverSettings, get_session
+
+
+@dataclass(frozen=True)
+class OrbitSettings:
+    """How long to run.
+
+    Attributes
+    ----------
+    n_transient : int
+        Excitation periods discarded before sampling.
+    n_sample : int
+        Excitation periods sampled (Poincaré points, extremes, LLE).
+    dense_per_period : int
+        Samples per period of a dense time history (0: none).
+    """
+
+    n_transient: int = 1000
+    n_sample: int = 256
+    dense_per_period: int = 0
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.n_transient, int) and self.n_transient >= 0):
+            raise ValueError(f"n_transient = {self.n_transient!r} is not allowed: a whole number >= 0")
+        if not (isinstance(self.n_sample, int) and self.n_sample >= 1):
+            raise ValueError(f"n_sample = {self.n_sample!r} is not allowed: a whole number >= 1")
+        if not (isinstance(self.dense_per_period, int) and self.dense_per_period >= 0):
+            raise ValueError(f"dense_per_period = {self.dense_per_period!r} is not allowed: a whole number >= 0")
+
+
+@dataclass
+class Orbit:
+    """A sampled orbit.
+
+    Attributes
+    ----------
+    params : GearParams
+    x0, v0 : float
+        Initial conditions at ``tau = 0``.
+    poincare : numpy.ndarray
+        ``(n_sample, 2)`` points ``(X, V)`` at ``tau = (n_transient + i) T``, ``i = 1..n_sample``.
+    x_min, x_max : float
+        Exact extremes of ``X`` over the sampled window.
+    lle : float
+        Largest Lyapunov exponent over the sampled window (per unit ``tau``).
+    contact_changes : int
+        Contact changes (crossings of ``X = +-1``) in the sampled window.
+    grazings : int
+        Grazing contacts in the sampled window (exact solver).
+    t, x, v : numpy.ndarray or None
+        Dense history over the sampled window when requested.
+    """
+
+    params: GearParams
+    x0: float
+    v0: float
+    poincare: np.ndarray
+    x_min: float
+    x_max: float
+    lle: float
+    contact_changes: int
+    grazings: int
+    t: np.ndarray | None = field(default=None, repr=False)
+    x: np.ndarray | None = field(default=None, repr=False)
+    v: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def final_state(self) -> tuple[float, float]:
+        """``(X, V)`` at the end of the run, for continuation."""
+        return float(self.poincare[-1, 0]), float(self.poincare[-1, 1])
+
+
+def integrate_orbit(
+    params: GearParams,
+    x0: float = 0.0,
+    v0: float = 0.0,
+    orbit: OrbitSettings = OrbitSettings(),
+    solver: SolverSettings = SolverSettings(),
+    session: FmuSession | None = None,
+) -> Orbit:
+    """Run the FMU from ``(x0, v0)`` and sample the orbit.
+
+    Parameters
+    ----------
+    params : GearParams
+        Model parameters.
+    x0, v0 : float
+        Initial conditions.
+    orbit : OrbitSettings
+        Transient and sample lengths, dense output.
+    solver : SolverSettings
+        FMU integrator.
+    session : FmuSession, optional
+        Defaults to the per-process session.
+
+    Returns
+    -------
+    Orbit
+    """
+    session = session or get_session()
+    period = params.period
+    session.start(params, x0, v0, solver)
+    if orbit.n_transient:
+        session.step(orbit.n_transient * period)
+    n_before = session.counters()
+    points = np.empty((orbit.n_sample, 2))
+    x_lo, x_hi, log_growth = np.inf, -np.inf, 0.0
+    dense = orbit.dense_per_period
+    if dense:
+        n_dense = orbit.n_sample * dense + 1
+        t = orbit.n_transient * period + np.arange(n_dense) * (period / dense)
+        xs, vs = np.empty(n_dense), np.empty(n_dense)
+        xs[0], vs[0] = session.read(["X", "V"])
+        sub = period / dense
+        for i in range(orbit.n_sample):
+            for j in range(dense):
+                x, v, lo, hi, growth, _ = session.step(sub)
+                xs[i * dense + j + 1], vs[i * dense + j + 1] = x, v
+                x_lo, x_hi, log_growth = min(x_lo, lo), max(x_hi, hi), log_growth + growth
+            points[i] = x, v
+    else:
+        t = xs = vs = None
+        step = session.step
+        for i in range(orbit.n_sample):
+            x, v, lo, hi, growth, _ = step(period)
+            points[i, 0] = x
+            points[i, 1] = v
+            if lo < x_lo:
+                x_lo = lo
+            if hi > x_hi:
+                x_hi = hi
+            log_growth += growth
+    n_after = session.counters()
+    return Orbit(
+        params=params,
+        x0=x0,
+        v0=v0,
+        poincare=points,
+        x_min=float(x_lo),
+        x_max=float(x_hi),
+        lle=log_growth / (orbit.n_sample * period),
+        contact_changes=n_after[1] - n_before[1],
+        grazings=n_after[2] - n_before[2],
+        t=t,
+        x=xs,
+        v=vs,
+    )

@@ -1,0 +1,233 @@
+"""Parameter sweeps: zero initial conditions per point, or continuation.
+
+``start="zero"`` runs every point from ``X = V = 0`` (the seed's method) and
+parallelises over points. ``start="continuation"`` starts each point from the
+previous point's final state, forward (increasing parameter) and/or backward,
+so hysteresis and coexisting attractors show; the two directions run in
+parallel. Rows are written to the CSV as they complete, so an interrupted
+sweep keeps the points already computed.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .analysis import PointResult, analyse_point
+from .orbit import OrbitSettings
+from .parallel import imap_points
+from .params import MODEL_PARAMETERS, GearParams, ParameterError
+from .session import SolverSettings
+
+CSV_FIELDS = ("param", "value", "direction", "label", "period", "lle", "k01", "impact", "x_min", "x_max",
+              "sensitive", "probe_label", "x_final", "v_final", "reason")
+
+START_MODES = ("zero", "continuation")
+DIRECTIONS = ("forward", "backward", "both")
+
+
+@dataclass
+class SweepResult:
+    """A finished (or interrupted) sweep.
+
+    Attributes
+    ----------
+    param : str
+    rows : list of dict
+        One record per computed point, keys :data:`CSV_FIELDS`.
+    clouds : dict
+        ``(direction, value) -> (n_sample, 2)`` Poincaré points.
+    complete : bool
+        False when interrupted.
+    """
+
+    param: str
+    rows: list[dict] = field(default_factory=list)
+    clouds: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
+    complete: bool = True
+
+    def sorted_rows(self) -> list[dict]:
+        return sorted(self.rows, key=lambda r: (r["direction"], r["value"]))
+
+
+def sweep_values(start: float, stop: float, points: int) -> np.ndarray:
+    """Evenly spaced sweep values, validated.
+
+    Raises
+    ------
+    ParameterError
+        On an empty or reversed range or a non-positive point count.
+    """
+    if not (isinstance(points, (int, np.integer)) and points >= 1):
+        raise ParameterError(f"points = {points!r} is not allowed: a whole number >= 1")
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise ParameterError(f"range {start!r} .. {stop!r} is not finite")
+    if points > 1 and not stop > start:
+        raise ParameterError(f"range {start!r} .. {stop!r} is empty or reversed: need stop > start")
+    return np.linspace(start, stop, points) if points > 1 else np.array([float(start)])
+
+
+def _point(base: GearParams, param: str, value: float, x0: float, v0: float, orbit: OrbitSettings,
+           solver: SolverSettings, probe: bool) -> PointResult:
+    return analyse_point(base.with_value(param, value), x0, v0, orbit, solver, probe=probe)
+
+
+def _continuation(base: GearParams, param: str, values: list[float], direction: str, orbit: OrbitSettings,
+                  solver: SolverSettings, probe: bool) -> list[tuple[float, PointResult]]:
+    x0 = v0 = 0.0
+    out = []
+    for value in values:
+        result = _point(base, param, value, x0, v0, orbit, solver, probe)
+        x0, v0 = result.orbit.final_state
+        out.append((value, result))
+    return out
+
+
+def _row(param: str, value: float, direction: str, result: PointResult) -> dict:
+    row = {"param": param, "value": float(value), "direction": direction}
+    row.update(result.row())
+    row["x_final"], row["v_final"] = result.orbit.final_state
+    return row
+
+
+class _Writer:
+    """Appends rows to a CSV as they arrive."""
+
+    def __init__(self, path: Path | None) -> None:
+        self.file = None
+        if path is not None:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            self.file = open(path, "w", newline="")
+            self.csv = csv.DictWriter(self.file, fieldnames=CSV_FIELDS)
+            self.csv.writeheader()
+
+    def write(self, row: dict) -> None:
+        if self.file:
+            self.csv.writerow(row)
+            self.file.flush()
+
+    def close(self) -> None:
+        if self.file:
+            self.file.close()
+
+
+def run_sweep(
+    param: str,
+    values: np.ndarray,
+    base: GearParams = GearParams(),
+    *,
+    start: str = "zero",
+    direction: str = "forward",
+    orbit: OrbitSettings = OrbitSettings(),
+    solver: SolverSettings = SolverSettings(),
+    probe: bool = False,
+    jobs: int | None = None,
+    csv_path: Path | None = None,
+    progress: bool = True,
+) -> SweepResult:
+    """Sweep one model parameter.
+
+    Parameters
+    ----------
+    param : str
+        One of :data:`pysim.params.MODEL_PARAMETERS`.
+    values : numpy.ndarray
+        Parameter values (increasing).
+    base : GearParams
+        The other parameters.
+    start : {"zero", "continuation"}
+    direction : {"forward", "backward", "both"}
+        Only for continuation; zero-start sweeps are labelled "zero".
+    orbit, solver : settings
+    probe : bool
+        Probe each point's sensitivity to the initial conditions.
+    jobs : int, optional
+        Worker processes (default: all local cores).
+    csv_path : Path, optional
+        Stream rows here as they complete.
+
+    Returns
+    -------
+    SweepResult
+        ``complete`` is False if the sweep was interrupted (Ctrl-C).
+    """
+    if param not in MODEL_PARAMETERS:
+        raise ParameterError(f"unknown parameter {param!r}; allowed: {', '.join(MODEL_PARAMETERS)}")
+    if start not in START_MODES:
+        raise ParameterError(f"start = {start!r} is not allowed; choose one of {', '.join(START_MODES)}")
+    if direction not in DIRECTIONS:
+        raise ParameterError(f"direction = {direction!r} is not allowed; choose one of {', '.join(DIRECTIONS)}")
+    values = [float(v) for v in values]
+    for v in (values[0], values[-1]):
+        base.with_value(param, v)  # refuse out-of-range values before any work starts
+    result = SweepResult(param)
+    writer = _Writer(csv_path)
+
+    def keep(value: float, dir_name: str, point: PointResult) -> None:
+        row = _row(param, value, dir_name, point)
+        result.rows.append(row)
+        result.clouds[(dir_name, float(value))] = point.orbit.poincare
+        writer.write(row)
+
+    try:
+        if start == "zero":
+            args = [(base, param, v, 0.0, 0.0, orbit, solver, probe) for v in values]
+            for index, point in imap_points(_point, args, jobs=jobs, desc=f"sweep {param}", progress=progress):
+                keep(values[index], "zero", point)
+        else:
+            dirs = ["forward", "backward"] if direction == "both" else [direction]
+            args = [(base, param, values if d == "forward" else values[::-1], d, orbit, solver, probe) for d in dirs]
+            for index, points in imap_points(_continuation, args, jobs=jobs, desc=f"continuation {param}",
+                                             progress=progress):
+                for value, point in points:
+                    keep(value, dirs[index], point)
+    except KeyboardInterrupt:
+        result.complete = False
+    finally:
+        writer.close()
+    return result
+
+
+def save_clouds(result: SweepResult, path: Path, base: GearParams, orbit: OrbitSettings,
+                solver: SolverSettings) -> None:
+    """Write the Poincaré clouds to a self-describing ``.npz``.
+
+    The file holds ``values`` and ``directions`` per cloud, the concatenated
+    ``points`` with ``offsets`` into them, the ``labels``, and ``meta`` (a JSON
+    string with the swept parameter, the base parameters and the settings).
+    """
+    keys = sorted(result.clouds)
+    labels = {(r["direction"], r["value"]): r["label"] for r in result.rows}
+    points = [result.clouds[k] for k in keys]
+    offsets = np.cumsum([0] + [len(p) for p in points])
+    meta = {
+        "param": result.param,
+        "base": base.as_dict(),
+        "orbit": asdict(orbit),
+        "solver": asdict(solver),
+        "complete": result.complete,
+        "columns": ["X", "V"],
+        "sampling": "tau = n * 2 pi / Omega after n_transient periods",
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(
+        path,
+        values=np.array([k[1] for k in keys]),
+        directions=np.array([k[0] for k in keys]),
+        labels=np.array([labels[k] for k in keys]),
+        offsets=offsets,
+        points=np.vstack(points) if points else np.empty((0, 2)),
+        meta=json.dumps(meta),
+    )
+
+
+def load_clouds(path: Path) -> dict:
+    """Read a file written by :func:`save_clouds` into plain arrays and metadata."""
+    with np.load(path, allow_pickle=False) as data:
+        out = {k: data[k] for k in data.files}
+    out["meta"] = json.loads(str(out["meta"]))
+    return out
