@@ -1,0 +1,160 @@
+"""Tests of the Poincaré-sequence motion classifier."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pysim.classify import classify, detect_period, zero_one_test
+
+N_POINTS = 512
+
+
+def _periodic_points(period: int, n_points: int = N_POINTS, noise: float = 0.0, seed: int = 1) -> np.ndarray:
+    """``period`` distinct random points repeated, optionally with Gaussian noise."""
+    rng = np.random.default_rng(seed)
+    cycle = rng.uniform(-2.0, 2.0, size=(period, 2))
+    pts = np.tile(cycle, (n_points // period + 1, 1))[:n_points]
+    return pts + noise * rng.standard_normal(pts.shape)
+
+
+def _logistic_points(n_points: int = N_POINTS, x0: float = 0.3) -> np.ndarray:
+    """Delay pairs (x_n, x_{n+1}) of the fully chaotic logistic map."""
+    x = np.empty(n_points + 1)
+    x[0] = x0
+    for i in range(n_points):
+        x[i + 1] = 4.0 * x[i] * (1.0 - x[i])
+    return np.column_stack((x[:-1], x[1:]))
+
+
+def _rotation_points(n_points: int = N_POINTS) -> np.ndarray:
+    """Irrational rotation by sqrt(2) turns: quasi-periodic."""
+    angle = 2.0 * np.pi * np.arange(n_points) * np.sqrt(2.0)
+    return np.column_stack((np.cos(angle), np.sin(angle)))
+
+
+def _transient_points(n_points: int = N_POINTS, ratio: float = 0.999) -> np.ndarray:
+    """Spiral converging geometrically to the fixed point (1, 0)."""
+    n = np.arange(n_points)
+    radius = ratio**n
+    return np.column_stack((1.0 + radius * np.cos(0.3 * n), radius * np.sin(0.3 * n)))
+
+
+@pytest.mark.parametrize("period", range(1, 9))
+def test_exact_periodic_orbits(period: int) -> None:
+    pts = _periodic_points(period)
+    assert detect_period(pts) == period
+    result = classify(pts, lle=-0.02)
+    assert result.label == f"P{period}"
+    assert result.period == period
+
+
+@pytest.mark.parametrize("period", range(1, 9))
+def test_noisy_periodic_orbits(period: int) -> None:
+    # 1e-9 noise against the tolerance 1e-6 * scale: scale = orbit X range 4
+    # (needed for P1, whose Poincaré points have no spread).
+    pts = _periodic_points(period, noise=1e-9)
+    result = classify(pts, lle=-0.02, scale=4.0)
+    assert result.label == f"P{period}", result.reason
+
+
+def test_noisy_fixed_point_needs_the_orbit_scale() -> None:
+    pts = _periodic_points(1, noise=1e-9)
+    # Spread ~1e-8 falls under SCALE_FLOOR: tolerance 1e-9 is below the noise.
+    assert detect_period(pts) is None
+    assert detect_period(pts, scale=4.0) == 1
+
+
+def test_period_not_a_multiple_is_rejected() -> None:
+    pts = _periodic_points(4)
+    pts[300] += 1e-3
+    assert detect_period(pts) is None
+
+
+def test_long_period_beyond_max_period_is_not_detected() -> None:
+    assert detect_period(_periodic_points(9), max_period=8) is None
+
+
+def test_logistic_map_is_chaos() -> None:
+    pts = _logistic_points()
+    k = zero_one_test(pts[:, 0])
+    assert k > 0.95
+    result = classify(pts, lle=np.log(2.0))
+    assert result.label == "chaos", result.reason
+    assert result.k01 == pytest.approx(k)
+
+
+def test_logistic_map_without_lle_is_unresolved() -> None:
+    result = classify(_logistic_points(), lle=None)
+    assert result.label == "unresolved"
+    assert "LLE not supplied" in result.reason
+
+
+def test_irrational_rotation_is_quasi_periodic() -> None:
+    pts = _rotation_points()
+    assert abs(zero_one_test(pts[:, 0])) < 0.1
+    result = classify(pts, lle=0.0)
+    assert result.label == "quasi-periodic", result.reason
+    assert result.period is None
+
+
+def test_chaotic_k_with_zero_lle_is_unresolved() -> None:
+    result = classify(_logistic_points(), lle=0.0)
+    assert result.label == "unresolved"
+
+
+@pytest.mark.parametrize("lle", [None, -1e-4, 0.0, -0.02])
+def test_slow_transient_is_unresolved(lle: float | None) -> None:
+    pts = _transient_points()
+    assert detect_period(pts) is None
+    result = classify(pts, lle=lle)
+    assert result.label == "unresolved", result.reason
+
+
+def test_transient_that_settles_in_the_second_half_is_unresolved() -> None:
+    pts = _transient_points(ratio=0.9)
+    result = classify(pts, lle=-0.02, scale=2.0)
+    # Converged below tolerance only late: the halves disagree.
+    assert result.label == "unresolved"
+    assert "halves disagree" in result.reason
+
+
+def test_periodic_points_with_positive_lle_is_unresolved() -> None:
+    result = classify(_periodic_points(3), lle=0.05)
+    assert result.label == "unresolved"
+    assert result.period == 3
+    assert "conflicting" in result.reason
+
+
+def test_periodic_without_lle_is_labelled_and_says_so() -> None:
+    result = classify(_periodic_points(2), lle=None)
+    assert result.label == "P2"
+    assert "LLE not supplied" in result.reason
+
+
+def test_short_window_caps_the_testable_period() -> None:
+    result = classify(_periodic_points(4, n_points=64), lle=-0.02)
+    assert result.label == "P4"
+    assert "only periods <= 16 testable" in result.reason
+
+
+def test_halves_with_different_periods_are_unresolved() -> None:
+    pts = np.vstack((_periodic_points(2, 256), _periodic_points(4, 256, seed=2)))
+    result = classify(pts, lle=-0.02)
+    assert result.label == "unresolved"
+    assert "first: P2, second: P4" in result.reason
+
+
+def test_zero_one_test_is_deterministic_for_a_seed() -> None:
+    x = _logistic_points()[:, 0]
+    assert zero_one_test(x, seed=7) == zero_one_test(x, seed=7)
+    assert zero_one_test(x, seed=7) != zero_one_test(x, seed=8)
+
+
+def test_zero_one_test_of_constant_is_zero() -> None:
+    assert zero_one_test(np.full(200, 0.7)) == 0.0
+
+
+def test_zero_one_test_rejects_short_input() -> None:
+    with pytest.raises(ValueError):
+        zero_one_test(np.arange(10.0))
