@@ -1,0 +1,121 @@
+"""Largest Lyapunov exponent from two nearby trajectories (Benettin's method).
+
+This is the independent check of the FMU's tangent-vector estimate
+(:attr:`pysim.orbit.Orbit.lle`): it uses nothing but the FMU's state
+outputs and the standard FMI 2.0 life cycle. After the transient, every
+excitation period ``T = 2 pi / Omega`` the one Co-Simulation instance is
+reset and initialised at the current time ``tau = n T``
+(``fmi2Reset`` + ``fmi2SetupExperiment(startTime)`` + initialisation, see
+:meth:`pysim.session.FmuSession.start`), once from the reference state and
+once from the state displaced by ``d0`` along the current separation
+direction; each is stepped over one period. The log growth
+``log(d / d0)`` of the separation is accumulated and the separation is
+renormalised to ``d0`` along its new direction:
+
+    LLE = sum_i log(d_i / d0) / (n_sample T).
+
+The FMU keeps time as whole periods plus an offset, so a start at
+``tau = n T`` lands exactly on the stiffness cycle; the start time is
+computed as ``n * T`` from the integer ``n`` (no accumulated round-off).
+
+``d0`` must be small enough that the separation stays in the linear regime
+over one period (``d0 * exp(LLE T)`` much smaller than the attractor) and
+large enough that the round-off of the states (~1e-16 relative) does not
+dominate ``d``: the default 1e-8 gives log-growth errors ~1e-8 per period.
+Near a contact crossing the two trajectories can cross at slightly different
+times; as the dead-zone force is continuous in ``X``, this is a second-order
+effect in ``d0``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .params import GearParams
+from .session import FmuSession, SolverSettings, get_session
+
+#: Solver used for both trajectories: the closed-form piecewise-linear one.
+EXACT = SolverSettings("exact")
+
+
+def lle_two_trajectory(
+    params: GearParams,
+    x0: float = 0.0,
+    v0: float = 0.0,
+    n_transient: int = 1000,
+    n_sample: int = 512,
+    d0: float = 1e-8,
+    session: FmuSession | None = None,
+    solver: SolverSettings = EXACT,
+    direction: tuple[float, float] | None = None,
+) -> float:
+    """Largest Lyapunov exponent by two trajectories, renormalised every period.
+
+    Parameters
+    ----------
+    params : GearParams
+        Model parameters.
+    x0, v0 : float
+        Initial conditions at ``tau = 0``.
+    n_transient : int
+        Excitation periods discarded before the estimate.
+    n_sample : int
+        Excitation periods over which the log growth is averaged.
+    d0 : float
+        Separation in the ``(X, V)`` plane after each renormalisation.
+    session : FmuSession, optional
+        Defaults to the per-process session.
+    solver : SolverSettings
+        FMU integrator (default: exact).
+    direction : (float, float), optional
+        Initial separation direction in ``(X, V)`` (normalised here); default
+        ``(1, 1) / sqrt(2)``. For a periodic orbit with complex Floquet
+        multipliers the direction never settles, so the finite-time estimate
+        carries a bounded term ``O(1) / (n_sample T)`` that depends on it; pass
+        the FMU's ``(tanX, tanV)`` at the end of the transient to compare with
+        the tangent method term for term.
+
+    Returns
+    -------
+    float
+        LLE per unit dimensionless time ``tau``.
+
+    Raises
+    ------
+    ValueError
+        On a negative transient, a non-positive sample length or a ``d0``
+        outside ``(0, 1e-3]``.
+    """
+    if not (isinstance(n_transient, int) and n_transient >= 0):
+        raise ValueError(f"n_transient = {n_transient!r} is not allowed: a whole number >= 0")
+    if not (isinstance(n_sample, int) and n_sample >= 1):
+        raise ValueError(f"n_sample = {n_sample!r} is not allowed: a whole number >= 1")
+    if not (0.0 < d0 <= 1e-3):
+        raise ValueError(f"d0 = {d0!r} is outside the allowed range: 0 < d0 <= 1e-3")
+    session = session or get_session()
+    period = params.period
+    session.start(params, x0, v0, solver, start_time=0.0)
+    x, v = x0, v0
+    if n_transient:
+        x, v, *_ = session.step(n_transient * period)
+    ux, uv = direction if direction is not None else (1.0, 1.0)
+    norm = math.hypot(ux, uv)
+    if not (math.isfinite(norm) and norm > 0.0):
+        raise ValueError(f"direction = {direction!r} is not allowed: a finite non-zero vector")
+    ux, uv = ux / norm, uv / norm
+    total = 0.0
+    for i in range(n_sample):
+        t = (n_transient + i) * period
+        session.start(params, x, v, solver, start_time=t)
+        xr, vr, *_ = session.step(period)
+        session.start(params, x + d0 * ux, v + d0 * uv, solver, start_time=t)
+        xp, vp, *_ = session.step(period)
+        dx, dv = xp - xr, vp - vr
+        d = math.hypot(dx, dv)
+        if not d > 0.0:
+            raise FloatingPointError(f"the two trajectories coincide after period {n_transient + i + 1} "
+                                     f"(d0 = {d0:g} lost in round-off)")
+        total += math.log(d / d0)
+        ux, uv = dx / d, dv / d
+        x, v = xr, vr
+    return total / (n_sample * period)

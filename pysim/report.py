@@ -1,0 +1,239 @@
+"""REPORT.md from the study's data: the seed's rows beside the computed rows.
+
+Everything in the report is derived from the ``data`` dictionary written by
+:func:`pysim.study.reproduce` (also saved as ``study.json``), so the report
+can be regenerated, and tested, without recomputing.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+from .seed import STUDY_POINTS, TABLE2, TABLE2_BOUNDARIES, TABLE3, TABLE3_BOUNDARIES, TABLE4, SeedRow
+
+AGREE, PARTLY = 0.8, 0.3
+
+
+def rows_in(rows: list[dict], lo: float, hi: float, last: bool) -> list[dict]:
+    """Sweep rows with ``lo <= value < hi`` (``<= hi`` for the last interval)."""
+    return [r for r in rows if lo <= r["value"] < hi or (last and r["value"] == hi)]
+
+
+def row_agreement(seed: SeedRow, rows: list[dict]) -> dict:
+    """How the computed labels in a seed interval compare with the seed's claim."""
+    labels = Counter(r["label"] for r in rows)
+    n = len(rows)
+    agree = sum(labels[lab] for lab in seed.accepted)
+    sensitive = sum(1 for r in rows if str(r.get("sensitive")) == "True")
+    fraction = agree / n if n else 0.0
+    verdict = "agrees" if fraction >= AGREE else ("partly" if fraction >= PARTLY else "differs")
+    return {"n": n, "fraction": fraction, "verdict": verdict, "labels": labels.most_common(),
+            "sensitive": sensitive}
+
+
+def _labels_text(labels: list[tuple[str, int]], n: int, top: int = 4) -> str:
+    parts = [f"{lab} {100.0 * c / n:.0f}%" for lab, c in labels[:top]]
+    if len(labels) > top:
+        parts.append(f"+{len(labels) - top} more")
+    return ", ".join(parts)
+
+
+def _table(seed_rows, rows: list[dict], symbol: str) -> list[str]:
+    lines = [f"| seed {symbol} interval | seed motion | computed labels (share of grid points) | agreeing points |"
+             f" sensitive points | verdict |", "|---|---|---|---|---|---|"]
+    for k, seed in enumerate(seed_rows):
+        inside = rows_in(rows, seed.lo, seed.hi, k == len(seed_rows) - 1)
+        a = row_agreement(seed, inside)
+        claim = seed.motion + (f" ({seed.note})" if seed.note else "")
+        lines.append(f"| {seed.lo:g} – {seed.hi:g} | {claim} | {_labels_text(a['labels'], a['n'])} | "
+                     f"{100 * a['fraction']:.0f}% of {a['n']} | {a['sensitive']} | **{a['verdict']}** |")
+    return lines
+
+
+def _boundaries(seed_bounds, sweep: dict, symbol: str) -> list[str]:
+    found = sweep["boundaries"]
+    lines = [f"| seed boundary | nearest computed boundary (bisection to {sweep['tolerance']:.0e}) | labels across it |"
+             " distance |", "|---|---|---|---|"]
+    for sb in seed_bounds:
+        if not found:
+            lines.append(f"| {symbol} = {sb:g} | none found | | |")
+            continue
+        best = min(found, key=lambda b: abs(b["at"] - sb))
+        third = f" (third label {best['third']['label']} at {best['third']['value']:.5g})" if best["third"] else ""
+        lines.append(f"| {symbol} = {sb:g} | {best['at']:.5f} | {best['from']} → {best['to']}{third} | "
+                     f"{abs(best['at'] - sb):.4f} |")
+    return lines
+
+
+def _segments(sweep: dict, symbol: str) -> list[str]:
+    lines = [f"| computed {symbol} interval (grid points) | motion |", "|---|---|"]
+    for s in sweep["segments"]:
+        motion = s["label"] if s["label"] != "mixed" else "mixed: " + ", ".join(s["labels"])
+        lines.append(f"| {s['lo']:g} – {s['hi']:g} ({s['n']}) | {motion} |")
+    return lines
+
+
+def _readings(data: dict) -> list[str]:
+    readings = data.get("readings", [])
+    if not readings:
+        return ["(not run)"]
+    heads = [f"T2 {r.lo:g}–{r.hi:g} {r.motion.split(' (')[0]}" for r in TABLE2] + \
+            [f"T3 {r.lo:g}–{r.hi:g} {r.motion}" for r in TABLE3]
+    lines = ["| reading | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
+    literal = None
+    for reading in readings:
+        cells = []
+        for seed_rows, key in ((TABLE2, "omega"), (TABLE3, "zeta")):
+            for k, seed in enumerate(seed_rows):
+                a = row_agreement(seed, rows_in(reading[key], seed.lo, seed.hi, k == len(seed_rows) - 1))
+                top = a["labels"][0][0] if a["labels"] else "-"
+                cells.append((a["fraction"], top))
+        if literal is None:
+            literal = cells
+        text = []
+        for (frac, top), (lit_frac, _) in zip(cells, literal):
+            mark = "" if reading is readings[0] or abs(frac - lit_frac) < 0.2 else " ◆"
+            text.append(f"{100 * frac:.0f}% ({top}){mark}")
+        lines.append(f"| {reading['name']}: {reading['text']} | " + " | ".join(text) + " |")
+    return lines
+
+
+def _points(data: dict) -> list[str]:
+    claims = {(p, v): (m, acc) for p, v, m, acc in STUDY_POINTS}
+    lines = ["| point | seed | exact solver (LLE, 0-1 K, impact) | CVODE solver | perturbed start (1e-9) | verdict |",
+             "|---|---|---|---|---|---|"]
+    for p in data.get("points", []):
+        motion, accepted = claims.get((p["param"], p["value"]), ("?", ()))
+        e, c = p["exact"], p["cvode"]
+        k01 = "" if e["k01"] is None else f", K {e['k01']:.2f}"
+        solver_note = "" if e["label"] == c["label"] else " (solvers disagree: integration error decides the attractor)"
+        sens = "same attractor" if e["sensitive"] is False else f"DIFFERENT: {e['probe_label']}"
+        verdict = "agrees" if e["label"] in accepted else "differs"
+        lines.append(f"| {p['param']} = {p['value']:g} | {motion} | {e['label']} (LLE {e['lle']:.3g}{k01}, {e['impact']}) |"
+                     f" {c['label']}{solver_note} | {sens} | **{verdict}** |")
+    return lines
+
+
+def _impact(data: dict) -> list[str]:
+    imp = data["impact"]
+    pct = imp["percentages"]
+    names = {"III": "Double-sided (Type III)", "II": "Single-sided (Type II)", "I": "No impact (Type I)"}
+    lines = ["| impact state | seed | computed | difference | verdict |", "|---|---|---|---|---|"]
+    for key in ("III", "II", "I"):
+        diff = pct[key] - TABLE4[key]
+        verdict = "agrees" if abs(diff) <= 5.0 else "differs"
+        lines.append(f"| {names[key]} | ~{TABLE4[key]:.0f}% | {pct[key]:.1f}% | {diff:+.1f} pp | **{verdict}** |")
+    if pct.get("no-contact"):
+        lines.append(f"| never in drive-side contact | (not a seed category) | {pct['no-contact']:.1f}% | | |")
+    lines += ["", "Attractors reached from the grid (basins in `fig7_attractors.png`):", "",
+              "| attractor | motion | impact type | X range | share of initial conditions |", "|---|---|---|---|---|"]
+    total = sum(a["count"] for a in imp["attractors"]) or 1
+    for a in imp["attractors"]:
+        lines.append(f"| #{a['index']} | {a['label']} | {a['impact']} | [{a['x_min']:.3f}, {a['x_max']:.3f}] |"
+                     f" {100.0 * a['count'] / total:.1f}% |")
+    return lines
+
+
+def _summary(data: dict) -> list[str]:
+    out = []
+    for name, seed_rows, key in (("Table 2", TABLE2, "omega"), ("Table 3", TABLE3, "zeta")):
+        rows = data[key]["rows"]
+        verdicts = [row_agreement(s, rows_in(rows, s.lo, s.hi, k == len(seed_rows) - 1))["verdict"]
+                    for k, s in enumerate(seed_rows)]
+        c = Counter(verdicts)
+        out.append(f"- {name}: {c['agrees']} of {len(seed_rows)} rows agree, {c['partly']} partly, "
+                   f"{c['differs']} differ.")
+    pct = data["impact"]["percentages"]
+    out.append(f"- Table 4: computed Type III {pct['III']:.1f}% / Type II {pct['II']:.1f}% / Type I {pct['I']:.1f}% "
+               f"against the seed's ~45% / ~55% / 0%.")
+    n_sens = sum(1 for key in ("omega", "zeta") for r in data[key]["rows"] if str(r.get("sensitive")) == "True")
+    n_all = sum(len(data[key]["rows"]) for key in ("omega", "zeta"))
+    out.append(f"- {n_sens} of {n_all} sweep points end on a different attractor when the zero initial condition is "
+               f"perturbed by 1e-9: there the label from zero initial conditions is not robust.")
+    return out
+
+
+def build_report(data: dict) -> str:
+    """The report text (Markdown) for a study's data."""
+    cfg = data["config"]
+    orbit = cfg["orbit"]
+    lines = [
+        "# Reproduction of the seed study: spur-gear pair with backlash and time-varying mesh stiffness",
+        "",
+        "Seed: `shared/seeds/000_2388099c6c0cf04b.txt`. Model: the seed's dimensionless equation as written, "
+        "X'' + 2 zeta X' + k(tau) f(X) = Fm + Fah Omega^2 sin(Omega tau + phi), Table 1 parameters, "
+        "rectangular stiffness with the double-tooth part (1 + a) on the first (eps - 1) of each mesh period. "
+        "Integrated by the SpurGearPair FMU's exact piecewise-linear Co-Simulation solver, one doStep per "
+        "excitation period; every stiffness switch and contact crossing is located.",
+        "",
+        f"Settings: zero initial conditions; {orbit['n_transient']} transient periods, {orbit['n_sample']} sampled; "
+        f"Omega step {cfg['omega_step']:g}, zeta step {cfg['zeta_step']:g}, impact grid "
+        f"{data['impact']['shape'][0]}x{data['impact']['shape'][1]}. Labels come from the evidence-based "
+        "classifier (period on both halves of the window; chaos only with LLE > 0 and 0-1 test K > 0.8; "
+        "otherwise `unresolved`)." + (" **Quick run: coarse grids, not the study.**" if data.get("quick") else ""),
+        "",
+        f"Wall time: {data['wall_time']:.1f} s on {data['jobs']} worker processes "
+        "(" + ", ".join(f"{k}: {v:.1f} s" for k, v in data["timings"].items()) + ").",
+        "",
+        "## Summary",
+        "",
+        *_summary(data),
+        "",
+        "## Table 2: motion type vs Omega (zeta = 0.02)",
+        "",
+        *_table(TABLE2, data["omega"]["rows"], "Omega"),
+        "",
+        "Seed boundaries against the computed ones:",
+        "",
+        *_boundaries(TABLE2_BOUNDARIES, data["omega"], "Omega"),
+        "",
+        "Computed intervals (runs of at least 3 grid points with one label; shorter runs form 'mixed' stretches):",
+        "",
+        *_segments(data["omega"], "Omega"),
+        "",
+        "## Table 3: motion type vs zeta (Omega = 0.7)",
+        "",
+        *_table(TABLE3, data["zeta"]["rows"], "zeta"),
+        "",
+        *_boundaries(TABLE3_BOUNDARIES, data["zeta"], "zeta"),
+        "",
+        *_segments(data["zeta"], "zeta"),
+        "",
+        "## Table 4: impact states (Omega = 0.7, zeta = 0.02)",
+        "",
+        *_impact(data),
+        "",
+        "## Points the seed singles out",
+        "",
+        *_points(data),
+        "",
+        "Panels (phase portrait with Poincaré points, Poincaré map, FFT spectrum in units of Omega): "
+        "`panel_<param>_<value>.png`.",
+        "",
+        "## Alternative readings of the seed's model",
+        "",
+        "Each reading is run on a coarser grid (Omega step "
+        f"{cfg['reading_omega_step']:g}, zeta step {cfg['reading_zeta_step']:g}); a cell gives the share of grid "
+        "points in the seed's interval that carry the seed's motion, with the most common computed label; "
+        "◆ marks a change of 20 points or more from the literal reading. Sampling the Poincaré section at "
+        "another phase of the period gives a conjugate map with the same periods, so it changes no label "
+        "(only the look of the diagrams); it is not run.",
+        "",
+        *_readings(data),
+        "",
+        "## Figures",
+        "",
+        "- `fig3a_bifurcation_omega.png`, `fig3b_bifurcation_zeta.png`: bifurcation diagrams with the LLE below.",
+        "- `fig7_impact_states.png`: impact-state map; `fig7_attractors.png`: basins of the coexisting attractors.",
+        "- `panel_*.png`: the seed's study points.",
+        "- Data: `study.json`, `omega_sweep.csv`, `zeta_sweep.csv`, `*_poincare.npz`.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_report(data: dict, path: Path) -> Path:
+    """Write :func:`build_report` to ``path``."""
+    path.write_text(build_report(data))
+    return path

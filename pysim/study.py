@@ -1,0 +1,256 @@
+"""The seed study end to end: sweeps, boundaries, impact map, panels, readings.
+
+``reproduce`` computes everything into ``results/study.json`` and the
+figures, then :mod:`pysim.report` turns that data into ``REPORT.md``. The
+literal model (the FMU's defaults) is the headline; the alternative readings
+of the seed's model are run on coarser grids to show which rows they change.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import plots
+from .analysis import analyse_point
+from .impact import impact_map
+from .orbit import OrbitSettings, integrate_orbit
+from .parallel import default_jobs, imap_points
+from .params import GearParams
+from .report import write_report
+from .seed import STUDY_POINTS, TABLE2, TABLE3
+from .session import SolverSettings
+from .sweep import run_sweep, save_clouds
+
+SEED_BASE = GearParams()
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """Resolution of the study (the seed's settings unless ``quick``)."""
+
+    omega_step: float = 0.001
+    zeta_step: float = 0.0001
+    impact_shape: tuple = (100, 100)
+    orbit: OrbitSettings = OrbitSettings(n_transient=1000, n_sample=512)
+    impact_orbit: OrbitSettings = OrbitSettings(n_transient=500, n_sample=128)
+    reading_omega_step: float = 0.01
+    reading_zeta_step: float = 0.001
+    probe: bool = True
+
+    @classmethod
+    def quick(cls) -> "StudyConfig":
+        return cls(omega_step=0.02, zeta_step=0.001, impact_shape=(12, 12), reading_omega_step=0.05,
+                   reading_zeta_step=0.005, orbit=OrbitSettings(n_transient=500, n_sample=256))
+
+
+def grid(lo: float, hi: float, step: float) -> np.ndarray:
+    """Inclusive grid with values rounded to the step's decimals (no drift)."""
+    n = int(round((hi - lo) / step))
+    decimals = max(0, -int(math.floor(math.log10(step))) + 2)
+    return np.round(lo + step * np.arange(n + 1), decimals)
+
+
+# ------------------------------------------------------------ boundaries
+def _label_at(base: GearParams, param: str, value: float, orbit: OrbitSettings) -> str:
+    return analyse_point(base.with_value(param, value), orbit=orbit).label
+
+
+def bisect_boundary(base: GearParams, param: str, lo: float, hi: float, label_lo: str, label_hi: str,
+                    orbit: OrbitSettings, tol: float) -> dict:
+    """Locate where the label changes from ``label_lo`` to ``label_hi`` in ``[lo, hi]`` to ``tol``.
+
+    Stops early, and says so, when the midpoint carries a third label.
+    """
+    third = None
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        label = _label_at(base, param, mid, orbit)
+        if label == label_lo:
+            lo = mid
+        elif label == label_hi:
+            hi = mid
+        else:
+            third = {"value": mid, "label": label}
+            break
+    return {"lo": lo, "hi": hi, "at": 0.5 * (lo + hi), "from": label_lo, "to": label_hi, "third": third}
+
+
+def segment(values: list[float], labels: list[str], min_run: int = 3) -> list[dict]:
+    """Runs of equal labels along a sweep; runs shorter than ``min_run`` merge into 'mixed' segments."""
+    runs = []
+    for v, lab in zip(values, labels):
+        if runs and runs[-1]["label"] == lab:
+            runs[-1]["values"].append(v)
+        else:
+            runs.append({"label": lab, "values": [v]})
+    out: list[dict] = []
+    for run in runs:
+        stable = len(run["values"]) >= min_run
+        if not stable and out and out[-1]["label"] == "mixed":
+            out[-1]["values"] += run["values"]
+            out[-1]["labels"].add(run["label"])
+        elif stable:
+            out.append({"label": run["label"], "values": run["values"], "labels": {run["label"]}})
+        else:
+            out.append({"label": "mixed", "values": run["values"], "labels": {run["label"]}})
+    return [{"label": s["label"], "lo": s["values"][0], "hi": s["values"][-1], "n": len(s["values"]),
+             "labels": sorted(s["labels"])} for s in out]
+
+
+def boundary_tasks(base: GearParams, param: str, values: list[float], labels: list[str], orbit: OrbitSettings,
+                   tol: float) -> list[tuple]:
+    """Bisection tasks for the edges of the stable segments."""
+    segs = segment(values, labels)
+    tasks = []
+    for left, right in zip(segs, segs[1:]):
+        if left["label"] == "mixed" and right["label"] == "mixed":
+            continue
+        i = values.index(left["hi"])
+        tasks.append((base, param, values[i], values[i + 1], labels[i], labels[i + 1], orbit, tol))
+    return tasks
+
+
+# ------------------------------------------------------------ pieces
+def _sweep(param: str, values: np.ndarray, base: GearParams, cfg: StudyConfig, out: Path, jobs: int | None,
+           tag: str) -> dict:
+    result = run_sweep(param, values, base, orbit=cfg.orbit, probe=cfg.probe, jobs=jobs,
+                       csv_path=out / f"{tag}_sweep.csv")
+    save_clouds(result, out / f"{tag}_poincare.npz", base, cfg.orbit, SolverSettings())
+    rows = result.sorted_rows()
+    vals = [r["value"] for r in rows]
+    labs = [r["label"] for r in rows]
+    tol = min(1e-4, float(values[1] - values[0]) / 8) if len(values) > 1 else 1e-4
+    tasks = boundary_tasks(base, param, vals, labs, cfg.orbit, tol)
+    boundaries = [b for _, b in sorted(imap_points(bisect_boundary, tasks, jobs=jobs, desc=f"{param} boundaries"),
+                                       key=lambda item: item[0])]
+    return {"param": param, "rows": rows, "segments": segment(vals, labs), "boundaries": boundaries,
+            "tolerance": tol, "complete": result.complete,
+            "clouds": {f"{d}:{v}": c.tolist() for (d, v), c in result.clouds.items()}}
+
+
+def _bifurcation_figure(sweep: dict, path: Path, title: str) -> None:
+    rows = sweep["rows"]
+    clouds = [np.array(sweep["clouds"][f"{r['direction']}:{r['value']}"]) for r in rows]
+    plots.bifurcation(np.array([r["value"] for r in rows]), clouds, [r["label"] for r in rows],
+                      np.array([r["lle"] for r in rows]), sweep["param"], path, title)
+
+
+def _study_point(param: str, value: float) -> dict:
+    params = SEED_BASE.with_value(param, value)
+    orbit = OrbitSettings(n_transient=1000, n_sample=512)
+    exact = analyse_point(params, orbit=orbit, probe=True)
+    cvode = analyse_point(params, orbit=orbit, solver=SolverSettings("cvode"))
+    dense = integrate_orbit(params, orbit=OrbitSettings(1000, 64, 64))
+    return {"param": param, "value": value, "exact": exact.row(), "cvode": cvode.row(),
+            "dense": {"t": dense.t.tolist(), "x": dense.x.tolist(), "v": dense.v.tolist(),
+                      "poincare": dense.poincare.tolist()}}
+
+
+def readings(cfg: StudyConfig) -> list[dict]:
+    """Alternative readings of the seed's model, each a change of parameters or method."""
+    a, b, eps = SEED_BASE.a, SEED_BASE.b, SEED_BASE.eps
+    mean_k = (eps - 1) * (1 + a) + (2 - eps) * (1 - b)
+    longer = OrbitSettings(n_transient=4 * cfg.orbit.n_transient, n_sample=cfg.orbit.n_sample)
+    return [
+        {"name": "literal", "text": "the seed's equations as written (the FMU defaults)", "change": {}},
+        {"name": "stiffness phase", "text": "single-tooth part first (forcing phase shifted by -2 pi (eps-1))",
+         "change": {"phi": -2 * math.pi * (eps - 1)}},
+        {"name": "cosine excitation", "text": "transmission error in cosine phase (phi = pi/2)",
+         "change": {"phi": math.pi / 2}},
+        {"name": "mean-normalised stiffness", "text": f"k divided by its mean {mean_k:.4f}, so <k> = 1",
+         "change": {"a": (1 + a) / mean_k - 1, "b": 1 - (1 - b) / mean_k}},
+        {"name": "duty cycle swapped", "text": "double-tooth contact on (2 - eps) of the period (eps -> 3 - eps)",
+         "change": {"eps": 3 - eps}},
+        {"name": "continuation", "text": "each point starts from the previous point's final state (forward)",
+         "change": {}, "start": "continuation"},
+        {"name": "longer transient", "text": f"{longer.n_transient} transient periods instead of "
+                                             f"{cfg.orbit.n_transient}", "change": {}, "orbit": longer},
+    ]
+
+
+def _reading_sweeps(cfg: StudyConfig, jobs: int | None) -> list[dict]:
+    out = []
+    for reading in readings(cfg):
+        orbit = reading.get("orbit", cfg.orbit)
+        start = reading.get("start", "zero")
+        entry = {"name": reading["name"], "text": reading["text"], "change": reading["change"]}
+        for tag, param, values, base in (
+            ("omega", "Omega", grid(0.7, 1.7, cfg.reading_omega_step), GearParams(zeta=0.02, **reading["change"])),
+            ("zeta", "zeta", grid(0.0, 0.025, cfg.reading_zeta_step), GearParams(Omega=0.7, **reading["change"])),
+        ):
+            res = run_sweep(param, values, base, start=start, orbit=orbit, jobs=jobs, progress=True)
+            entry[tag] = [{"value": r["value"], "label": r["label"]} for r in res.sorted_rows()]
+        out.append(entry)
+    return out
+
+
+def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
+    """Run the seed study and write ``out/REPORT.md``, ``out/study.json`` and the figures."""
+    t_start = time.perf_counter()
+    cfg = StudyConfig.quick() if quick else StudyConfig()
+    jobs = jobs or default_jobs()
+    out.mkdir(parents=True, exist_ok=True)
+    timings = {}
+
+    def timed(name, func, *args):
+        t0 = time.perf_counter()
+        value = func(*args)
+        timings[name] = time.perf_counter() - t0
+        print(f"[{name}] {timings[name]:.1f} s", flush=True)
+        return value
+
+    omega = timed("Omega sweep (Table 2, Fig. 3a)", _sweep, "Omega", grid(0.7, 1.7, cfg.omega_step),
+                  GearParams(zeta=0.02), cfg, out, jobs, "omega")
+    zeta = timed("zeta sweep (Table 3, Fig. 3b)", _sweep, "zeta", grid(0.0, 0.025, cfg.zeta_step),
+                 GearParams(Omega=0.7), cfg, out, jobs, "zeta")
+    imap = timed("impact map (Table 4, Fig. 7)", impact_map, GearParams(Omega=0.7, zeta=0.02), (-2.0, 2.0),
+                 (-2.0, 1.0), cfg.impact_shape, cfg.impact_orbit, None, jobs)
+    points = timed("study points", lambda: [p for _, p in sorted(imap_points(
+        _study_point, [(p, v) for p, v, _, _ in STUDY_POINTS], jobs=jobs, desc="study points"))])
+    alt = timed("alternative readings", _reading_sweeps, cfg, jobs)
+
+    _bifurcation_figure(omega, out / "fig3a_bifurcation_omega.png",
+                        "Poincaré X vs Omega (zeta = 0.02, zero initial conditions)")
+    _bifurcation_figure(zeta, out / "fig3b_bifurcation_zeta.png",
+                        "Poincaré X vs zeta (Omega = 0.7, zero initial conditions)")
+    for p in points:
+        d = p["dense"]
+        plots.study_panel(np.array(d["t"]), np.array(d["x"]), np.array(d["v"]), np.array(d["poincare"]),
+                          SEED_BASE.with_value(p["param"], p["value"]).Omega,
+                          out / f"panel_{p['param']}_{p['value']:g}.png",
+                          f"{p['param']} = {p['value']:g}: {p['exact']['label']} (exact), "
+                          f"{p['cvode']['label']} (CVODE)")
+    plots.impact_state_map(imap.x0, imap.v0, imap.impact, out / "fig7_impact_states.png",
+                           "impact states, Omega = 0.7, zeta = 0.02")
+    names = [f"#{a['index']} {a['label']} type {a['impact']} ({a['count']})" for a in imap.attractors]
+    plots.attractor_map(imap.x0, imap.v0, imap.attractor, names, out / "fig7_attractors.png",
+                        "attractor reached from each initial condition")
+
+    for sweep in (omega, zeta):
+        sweep.pop("clouds")
+    for p in points:
+        p.pop("dense")
+    data = {
+        "config": {k: (asdict(v) if hasattr(v, "__dataclass_fields__") else v) for k, v in asdict(cfg).items()},
+        "quick": quick,
+        "jobs": jobs,
+        "omega": omega,
+        "zeta": zeta,
+        "impact": {"percentages": imap.percentages(), "attractors": imap.attractors,
+                   "shape": list(cfg.impact_shape), "complete": imap.complete},
+        "points": points,
+        "readings": alt,
+        "seed_tables": {"table2": [asdict(r) for r in TABLE2], "table3": [asdict(r) for r in TABLE3]},
+        "timings": timings,
+    }
+    data["wall_time"] = time.perf_counter() - t_start
+    (out / "study.json").write_text(json.dumps(data, indent=1, default=str))
+    write_report(data, out / "REPORT.md")
+    print(f"wrote {out / 'REPORT.md'}; total wall time {data['wall_time']:.1f} s")
+    return 0
