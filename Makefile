@@ -46,6 +46,7 @@ $(FMU): $(FMU_SOURCES) $(FMU_HEADERS) fmu_build/modelDescription.xml fmu_build/d
 	@echo "built $@"
 
 test: setup
+	$(PY) -m pysim regression
 	$(PY) -m pytest -q tests
 
 reproduce: setup

@@ -146,7 +146,9 @@ def _study_point(param: str, value: float) -> dict:
     orbit = OrbitSettings(n_transient=1000, n_sample=512)
     exact = analyse_point(params, orbit=orbit, probe=True)
     cvode = analyse_point(params, orbit=orbit, solver=SolverSettings("cvode"))
-    dense = integrate_orbit(params, orbit=OrbitSettings(1000, 64, 64))
+    # 120 periods hold a whole number of cycles of every period up to 6 and of 8, so the
+    # spectral lines at n Omega / m fall on FFT bins
+    dense = integrate_orbit(params, orbit=OrbitSettings(1000, 120, 64))
     return {"param": param, "value": value, "exact": exact.row(), "cvode": cvode.row(),
             "dense": {"t": dense.t.tolist(), "x": dense.x.tolist(), "v": dense.v.tolist(),
                       "poincare": dense.poincare.tolist()}}
