@@ -118,33 +118,19 @@ def integrate_orbit(
     if orbit.n_transient:
         session.step(orbit.n_transient * period)
     n_before = session.counters()
-    points = np.empty((orbit.n_sample, 2))
-    x_lo, x_hi, log_growth = np.inf, -np.inf, 0.0
     dense = orbit.dense_per_period
     if dense:
-        n_dense = orbit.n_sample * dense + 1
-        t = orbit.n_transient * period + np.arange(n_dense) * (period / dense)
-        xs, vs = np.empty(n_dense), np.empty(n_dense)
-        xs[0], vs[0] = session.read(["X", "V"])
-        sub = period / dense
-        for i in range(orbit.n_sample):
-            for j in range(dense):
-                x, v, lo, hi, growth, _ = session.step(sub)
-                xs[i * dense + j + 1], vs[i * dense + j + 1] = x, v
-                x_lo, x_hi, log_growth = min(x_lo, lo), max(x_hi, hi), log_growth + growth
-            points[i] = x, v
+        x_start, v_start = session.read(["X", "V"])
+        steps = session.run_steps(orbit.n_sample * dense, period / dense)
+        t = orbit.n_transient * period + np.arange(len(steps) + 1) * (period / dense)
+        xs = np.concatenate(([x_start], steps[:, 0]))
+        vs = np.concatenate(([v_start], steps[:, 1]))
+        points = steps[dense - 1::dense, :2].copy()
     else:
         t = xs = vs = None
-        step = session.step
-        for i in range(orbit.n_sample):
-            x, v, lo, hi, growth, _ = step(period)
-            points[i, 0] = x
-            points[i, 1] = v
-            if lo < x_lo:
-                x_lo = lo
-            if hi > x_hi:
-                x_hi = hi
-            log_growth += growth
+        steps = session.run_steps(orbit.n_sample, period)
+        points = steps[:, :2].copy()
+    x_lo, x_hi, log_growth = steps[:, 2].min(), steps[:, 3].max(), steps[:, 4].sum()
     n_after = session.counters()
     return Orbit(
         params=params,

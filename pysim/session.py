@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import fmpy
+import numpy as np
 from fmpy import calloc, free
 from fmpy.fmi2 import (
     FMU2Slave,
@@ -118,17 +119,18 @@ class FmuSession:
         return slave
 
     def _bind_fast_path(self) -> None:
+        # Own prototypes of the two hot entry points, taking plain addresses:
+        # cheaper to call than fmpy's checked wrappers, and fmi2GetReal can
+        # write straight into a numpy row.
         dll = self.slave.dll
-        self._do_step = dll.fmi2DoStep
-        self._get_real = dll.fmi2GetReal
-        self._get_integer = dll.fmi2GetInteger
+        self._do_step = _DO_STEP((("fmi2DoStep"), dll))
+        self._get_real = _GET_REAL((("fmi2GetReal"), dll))
         self._component = self.slave.component
         n_real, n_int = len(STEP_OUTPUTS), len(STEP_COUNTERS)
         self._real_vrs = (ctypes.c_uint * n_real)(*(self.vr[n] for n in STEP_OUTPUTS))
-        self._int_vrs = (ctypes.c_uint * n_int)(*(self.vr[n] for n in STEP_COUNTERS))
-        self._real_buf = (ctypes.c_double * n_real)()
-        self._int_buf = (ctypes.c_int * n_int)()
-        self._n_real, self._n_int = n_real, n_int
+        self._real_vrs_address = ctypes.addressof(self._real_vrs)
+        self._int_vrs = [self.vr[n] for n in STEP_COUNTERS]
+        self._n_real = n_real
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
@@ -169,17 +171,39 @@ class FmuSession:
 
     def step(self, h: float) -> tuple[float, ...]:
         """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
-        status = self._do_step(self._component, self._time, h, 1)
-        if status > 1:
-            raise self._fail(f"fmi2DoStep at tau = {self._time:.17g}")
-        self._time += h
-        self._get_real(self._component, self._real_vrs, self._n_real, self._real_buf)
-        return tuple(self._real_buf)
+        return tuple(self.run_steps(1, h)[0])
+
+    def run_steps(self, n: int, h: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Take ``n`` steps of size ``h``; row ``i`` holds :data:`STEP_OUTPUTS` after step ``i``.
+
+        Parameters
+        ----------
+        n : int
+            Number of steps.
+        h : float
+            Step size (one excitation period for Poincaré points).
+        out : numpy.ndarray, optional
+            A C-contiguous ``(n, len(STEP_OUTPUTS))`` float array to fill.
+        """
+        if out is None:
+            out = np.empty((n, self._n_real))
+        do_step, get_real, component = self._do_step, self._get_real, self._component
+        vrs, n_real = self._real_vrs_address, self._n_real
+        row, stride = out.ctypes.data, out.strides[0]
+        t = self._time
+        for i in range(n):
+            if do_step(component, t, h, 1) > 1:
+                self._time = t
+                raise self._fail(f"fmi2DoStep at tau = {t:.17g}")
+            t += h
+            get_real(component, vrs, n_real, row)
+            row += stride
+        self._time = t
+        return out
 
     def counters(self) -> tuple[int, ...]:
         """Current :data:`STEP_COUNTERS` values (contact, nContact, nGrazing)."""
-        self._get_integer(self._component, self._int_vrs, self._n_int, self._int_buf)
-        return tuple(self._int_buf)
+        return tuple(self.slave.getInteger(self._int_vrs))
 
     def read(self, names: list[str]) -> list[float]:
         """Read Real variables by name (slow path, for outputs not in the hot loop)."""
@@ -189,6 +213,9 @@ class FmuSession:
     def time(self) -> float:
         return self._time
 
+
+_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
+_GET_REAL = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
 
 _SESSIONS: dict[str, FmuSession] = {}
 
