@@ -4,6 +4,7 @@
  * equations live in model.c, the Co-Simulation integrators in exact.c and
  * cvode_cs.c. */
 #include <float.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -47,7 +48,37 @@ typedef struct {
     ModelState state;
 } SavedState;
 
-static const char SERIAL_MAGIC[8] = "SGPAIR01";
+static const char SERIAL_MAGIC[8] = "SGPAIR02";
+
+/* FNV-1a over the payload: a serialized state that was altered is refused
+ * instead of being loaded as a plausible-looking wrong state. */
+static uint64_t checksum(const unsigned char *bytes, size_t n) {
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < n; i++) {
+        h ^= bytes[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+#define SERIAL_SIZE (sizeof SERIAL_MAGIC + sizeof(SavedState) + sizeof(uint64_t))
+
+/* Everything a restored state must satisfy besides valid parameters. */
+static const char *saved_state_problem(const SavedState *s) {
+    const ModelData *m = &s->m;
+    const ModelState known = ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE |
+                             ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
+    if (s->state == 0 || (s->state & ~known) || (s->state & (s->state - 1))) return "unknown mode";
+    if (m->contact < -1 || m->contact > 1) return "contact outside -1, 0, 1";
+    if (m->phase != PHASE_DOUBLE && m->phase != PHASE_SINGLE) return "stiffness phase outside 0, 1";
+    if (!(m->offset >= 0.0 && m->offset < model_period(m))) return "time offset outside [0, 2 pi / Omega)";
+    if (m->n_contact < 0 || m->n_grazing < 0) return "negative event counters";
+    if (!isfinite(m->t_contact) || !isfinite(m->x_min) || !isfinite(m->x_max) || !isfinite(m->tan_x) ||
+        !isfinite(m->tan_v) || !isfinite(m->tan_log))
+        return "non-finite diagnostics";
+    if (!isfinite(model_time(m))) return "time is not finite";
+    return NULL;
+}
 
 static void log_msg(const Instance *c, fmi2Status status, const char *category, const char *fmt, ...) {
     if (!c || !c->cb.logger) return;
@@ -412,18 +443,20 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     ENTER(c, "fmi2SerializedFMUstateSize", ST_ANY)
     NEED(FMUstate, "fmi2SerializedFMUstateSize", "FMUstate") NEED(size, "fmi2SerializedFMUstateSize", "size")
-    *size = sizeof SERIAL_MAGIC + sizeof(SavedState);
+    *size = SERIAL_SIZE;
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
     ENTER(c, "fmi2SerializeFMUstate", ST_ANY)
     NEED(FMUstate, "fmi2SerializeFMUstate", "FMUstate") NEED(serializedState, "fmi2SerializeFMUstate", "serializedState")
-    if (size != sizeof SERIAL_MAGIC + sizeof(SavedState))
-        return refuse(inst, "fmi2SerializeFMUstate", "size %zu is not the serialized size %zu", size,
-                      sizeof SERIAL_MAGIC + sizeof(SavedState));
-    memcpy(serializedState, SERIAL_MAGIC, sizeof SERIAL_MAGIC);
-    memcpy(serializedState + sizeof SERIAL_MAGIC, FMUstate, sizeof(SavedState));
+    if (size != SERIAL_SIZE)
+        return refuse(inst, "fmi2SerializeFMUstate", "size %zu is not the serialized size %zu", size, SERIAL_SIZE);
+    unsigned char *out = (unsigned char *)serializedState;
+    memcpy(out, SERIAL_MAGIC, sizeof SERIAL_MAGIC);
+    memcpy(out + sizeof SERIAL_MAGIC, FMUstate, sizeof(SavedState));
+    const uint64_t sum = checksum(out + sizeof SERIAL_MAGIC, sizeof(SavedState));
+    memcpy(out + sizeof SERIAL_MAGIC + sizeof(SavedState), &sum, sizeof sum);
     return fmi2OK;
 }
 
@@ -431,16 +464,22 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
                                    fmi2FMUstate *FMUstate) {
     ENTER(c, "fmi2DeSerializeFMUstate", ST_ANY)
     NEED(serializedState, "fmi2DeSerializeFMUstate", "serializedState") NEED(FMUstate, "fmi2DeSerializeFMUstate", "FMUstate")
-    if (size != sizeof SERIAL_MAGIC + sizeof(SavedState) || memcmp(serializedState, SERIAL_MAGIC, sizeof SERIAL_MAGIC))
+    const unsigned char *in = (const unsigned char *)serializedState;
+    if (size != SERIAL_SIZE || memcmp(in, SERIAL_MAGIC, sizeof SERIAL_MAGIC))
         return refuse(inst, "fmi2DeSerializeFMUstate", "the bytes are not a serialized SpurGearPair state");
+    uint64_t sum;
+    memcpy(&sum, in + sizeof SERIAL_MAGIC + sizeof(SavedState), sizeof sum);
+    if (sum != checksum(in + sizeof SERIAL_MAGIC, sizeof(SavedState)))
+        return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is corrupted (checksum mismatch)");
+    SavedState candidate;
+    memcpy(&candidate, in + sizeof SERIAL_MAGIC, sizeof candidate);
+    char msg[256];
+    const char *problem = model_validate(&candidate.m, msg, sizeof msg);
+    if (!problem) problem = saved_state_problem(&candidate);
+    if (problem) return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is invalid: %s", problem);
     SavedState *s = *FMUstate ? (SavedState *)*FMUstate : malloc(sizeof *s);
     if (!s) return refuse(inst, "fmi2DeSerializeFMUstate", "out of memory");
-    memcpy(s, serializedState + sizeof SERIAL_MAGIC, sizeof *s);
-    char msg[256];
-    if (model_validate(&s->m, msg, sizeof msg)) {
-        if (!*FMUstate) free(s);
-        return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is invalid: %s", msg);
-    }
+    *s = candidate;
     *FMUstate = s;
     return fmi2OK;
 }

@@ -1,0 +1,266 @@
+"""Shared fixtures and helpers for the SpurGearPair FMU tests.
+
+The FMU under test is ``build/SpurGearPair.fmu`` (``make fmu`` builds it).
+Helpers here drive it through fmpy's :class:`~fmpy.fmi2.FMU2Slave` (and the
+raw ctypes functions it wraps) with a logger that captures every message, so
+tests can assert on both the status codes and the logged text.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import re
+from dataclasses import asdict
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_FILE = ROOT / "build" / "SpurGearPair.fmu"
+INTERFACE_MD = ROOT / "fmu_build" / "INTERFACE.md"
+MODEL_IDENTIFIER = "SpurGearPair"
+
+#: Integer-typed variables of the FMU (everything else public is Real).
+INTEGER_NAMES = ("contact", "solver", "nContact", "nGrazing")
+
+SOLVER_CVODE = 1
+SOLVER_EXACT = 2
+
+
+# --------------------------------------------------------------- fixtures
+
+
+@pytest.fixture(scope="session")
+def fmu_path() -> Path:
+    """Path of the built FMU; fails (not skips) when it is missing."""
+    if not FMU_FILE.is_file():
+        pytest.fail(f"{FMU_FILE} does not exist: build it with `cd {ROOT} && make fmu`", pytrace=False)
+    return FMU_FILE
+
+
+@pytest.fixture(scope="session")
+def model_description(fmu_path):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu_path))
+
+
+@pytest.fixture(scope="session")
+def unzip_dir(fmu_path, tmp_path_factory) -> str:
+    from fmpy import extract
+
+    return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("fmu")))
+
+
+@pytest.fixture(scope="session")
+def vrs(model_description) -> dict[str, int]:
+    """Variable name -> value reference."""
+    return {v.name: v.valueReference for v in model_description.modelVariables}
+
+
+@pytest.fixture
+def slaves(unzip_dir, model_description, vrs):
+    """Factory for :class:`GearSlave` instances, all freed at teardown."""
+    made: list[GearSlave] = []
+
+    def make(kind: str = "CS", name: str = "test") -> GearSlave:
+        s = GearSlave(unzip_dir, model_description, vrs, kind=kind, name=name)
+        made.append(s)
+        return s
+
+    yield make
+    for s in made:
+        s.close()
+
+
+# ---------------------------------------------------------------- logging
+
+
+class LogCapture:
+    """fmi2CallbackFunctions whose logger appends (status, category, message).
+
+    fmpy's native logger proxy formats the variadic message before it reaches
+    Python, so ``message`` is the final text.
+    """
+
+    def __init__(self) -> None:
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
+        from fmpy.logging import addLoggerProxy
+
+        self.messages: list[tuple[int, str, str]] = []
+        # keep references: ctypes callbacks must outlive the FMU instance
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._free = fmi2CallbackFreeMemoryTYPE(free)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = self._alloc
+        self.callbacks.freeMemory = self._free
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+    def _log(self, env, instance_name, status, category, message) -> None:
+        self.messages.append((int(status), (category or b"").decode(), (message or b"").decode()))
+
+    def clear(self) -> None:
+        self.messages.clear()
+
+    def errors(self) -> list[str]:
+        return [m for s, _, m in self.messages if s >= 3]
+
+    def text(self) -> str:
+        return "\n".join(m for _, _, m in self.messages)
+
+
+# ------------------------------------------------------------------ slave
+
+
+class GearSlave:
+    """One FMU instance (CS by default, or ME) with a capturing logger."""
+
+    def __init__(self, unzip_dir: str, md, vrs: dict[str, int], kind: str = "CS", name: str = "test") -> None:
+        from fmpy.fmi2 import FMU2Model, FMU2Slave
+
+        cls = FMU2Slave if kind == "CS" else FMU2Model
+        self.md, self.vrs, self.kind = md, vrs, kind
+        self.fmu = cls(guid=md.guid, unzipDirectory=unzip_dir, modelIdentifier=MODEL_IDENTIFIER, instanceName=name)
+        self.log = LogCapture()
+        self.fmu.instantiate(callbacks=self.log.callbacks, loggingOn=True)
+        self.time = 0.0
+        self.period = None
+        self._closed = False
+
+    # values
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            if name in INTEGER_NAMES:
+                self.fmu.setInteger([self.vrs[name]], [int(value)])
+            else:
+                self.fmu.setReal([self.vrs[name]], [float(value)])
+
+    def get(self, *names):
+        out = []
+        for name in names:
+            if name in INTEGER_NAMES:
+                out.append(self.fmu.getInteger([self.vrs[name]])[0])
+            else:
+                out.append(self.fmu.getReal([self.vrs[name]])[0])
+        return out[0] if len(out) == 1 else tuple(out)
+
+    def state(self) -> np.ndarray:
+        return np.array(self.fmu.getReal([self.vrs["X"], self.vrs["V"]]))
+
+    # life cycle
+    def initialize(self, params=None, x0: float = 0.0, v0: float = 0.0, solver: int = SOLVER_EXACT,
+                   start_time: float = 0.0, tolerance=None, **extra) -> "GearSlave":
+        """setupExperiment, set parameters/start values, exit initialization."""
+        values = dict(asdict(params)) if params is not None and not isinstance(params, dict) else dict(params or {})
+        values.update(extra)
+        self.fmu.setupExperiment(tolerance=tolerance, startTime=start_time)
+        self.fmu.enterInitializationMode()
+        self.set(X=x0, V=v0, **values)
+        if self.kind == "CS":
+            self.set(solver=solver)
+        self.fmu.exitInitializationMode()
+        self.time = start_time
+        self.period = 2.0 * math.pi / self.get("Omega")
+        return self
+
+    def step(self, h: float) -> None:
+        self.fmu.doStep(self.time, h)
+        self.time += h
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self.fmu.freeInstance()
+
+
+# ------------------------------------------------------------ trajectories
+
+
+def cs_poincare(slaves, params, n_periods: int, x0: float = 0.0, v0: float = 0.0,
+                solver: int = SOLVER_EXACT, **extra) -> np.ndarray:
+    """(n_periods + 1, 2) Poincaré points (X, V) at tau = n T from Co-Simulation."""
+    s = slaves("CS").initialize(params, x0, v0, solver=solver, **extra)
+    out = [s.state()]
+    for _ in range(n_periods):
+        s.step(s.period)
+        out.append(s.state())
+    s.close()
+    return np.array(out)
+
+
+def me_poincare(fmu_path, params, n_periods: int, relative_tolerance: float) -> np.ndarray:
+    """Poincaré points from Model Exchange via fmpy.simulate_fmu (fmpy's CVODE)."""
+    from fmpy import simulate_fmu
+
+    T = params.period
+    res = simulate_fmu(str(fmu_path), fmi_type="ModelExchange", start_values=asdict(params),
+                       stop_time=n_periods * T, output_interval=T, relative_tolerance=relative_tolerance,
+                       output=["X", "V"])
+    t = res["time"]
+    points = []
+    for n in range(n_periods + 1):
+        idx = np.nonzero(np.abs(t - n * T) <= 1e-9 * max(1.0, n * T))[0]
+        assert len(idx), f"ModelExchange result has no row at tau = {n} T"
+        points.append((res["X"][idx[-1]], res["V"][idx[-1]]))
+    return np.array(points)
+
+
+@lru_cache(maxsize=None)
+def oracle(params, x0: float = 0.0, v0: float = 0.0, n_periods: int = 20):
+    """Reference orbit from pysim.reference (cached: the oracle is slow)."""
+    from pysim.reference import integrate_orbit
+
+    return integrate_orbit(params, x0, v0, n_periods, rtol=1e-12, atol=1e-12)
+
+
+def region_of(x: float) -> int:
+    return 1 if x > 1.0 else (-1 if x < -1.0 else 0)
+
+
+def detect_period(points: np.ndarray, tol: float = 1e-9, max_period: int = 12):
+    """Smallest q with |P[n+q] - P[n]| < tol over the given points, or None."""
+    for q in range(1, max_period + 1):
+        if len(points) > q and np.max(np.abs(points[q:] - points[:-q])) < tol:
+            return q
+    return None
+
+
+def numbers_in(text: str) -> list[float]:
+    """All numbers (including nan/inf) that appear in a message."""
+    found = re.findall(r"[-+]?(?:\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|inf|nan)", text, re.I)
+    return [float(s) for s in found]
+
+
+def vm_rss_kb() -> int:
+    for line in Path("/proc/self/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise RuntimeError("no VmRSS in /proc/self/status")
+
+
+class _Mallinfo2(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in
+                ("arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks", "uordblks", "fordblks",
+                 "keepcost")]
+
+
+def malloc_in_use() -> int | None:
+    """Bytes allocated with malloc and not freed (glibc mallinfo2), or None."""
+    try:
+        f = ctypes.CDLL(None).mallinfo2
+    except AttributeError:
+        return None
+    f.restype = _Mallinfo2
+    info = f()
+    return int(info.uordblks + info.hblkhd)
