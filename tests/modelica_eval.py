@@ -230,7 +230,7 @@ class _Translator:
         return acc
 
     def code(self, expr, frozen=True) -> str:
-        c = self._code
+        c = self.code
         if isinstance(expr, mast.Primary):
             v = expr.value
             if isinstance(v, bool):
@@ -304,8 +304,6 @@ class _Translator:
             raise ModelicaEvalError(f"unsupported operator {op!r}")
         raise ModelicaEvalError(f"unsupported expression {type(expr).__name__}")
 
-    _code = code
-
     def _node(self, kind, op, live, g, expr):
         key = f"{kind}|{op}|{live}"
         if key in self._node_keys:
@@ -377,7 +375,7 @@ class FlatModel:
         self.parameter_values = self._eval_parameters(parameters)
 
         # Start values of the states.
-        pnames = {n: repr(v) for n, v in self.parameter_values.items()}
+        pnames = {n: f"({v!r})" for n, v in self.parameter_values.items()}
         tr = _Translator(pnames, tree)
         self.y0 = []
         for n in self.states:
@@ -414,7 +412,7 @@ class FlatModel:
                 if expr is None or (isinstance(expr, mast.Primary) and expr.value is None):
                     raise ModelicaEvalError(f"parameter {name} has no value")
                 deps = {n for n in _Translator({}, self.tree).crefs(expr) if n in syms}
-                names = {d: repr(value_of(d)) for d in deps}
+                names = {d: f"({value_of(d)!r})" for d in deps}
                 code = _Translator(names, self.tree).code(expr, frozen=False)
                 v = float(eval(code, {"_m": math}, {}))
             busy.discard(name)
@@ -428,7 +426,9 @@ class FlatModel:
     # -- causalisation and code generation -----------------------------------
     def _build(self):
         states, algs = self.states, self.algebraics
-        names = {n: repr(v) for n, v in self.parameter_values.items()}
+        # Parameters are inlined as literals (parenthesised: a negative value
+        # must stay the base of '**').
+        names = {n: f"({v!r})" for n, v in self.parameter_values.items()}
         py = {}
         for i, n in enumerate(states):
             names[n] = f"y[{i}]"
@@ -438,6 +438,7 @@ class FlatModel:
             names[f"der({n})"] = py[f"der({n})"] = f"d{i}"
         tr = _Translator(names, self.tree)
         unknowns = set(py)
+        self._linear = []       # (unknown, residual code) of linear solves
 
         eqs = []
         for eq in self.flat.equations:
@@ -519,12 +520,11 @@ class FlatModel:
         tr.names[u] = "_u"
         res = f"(({tr.code(eq.left)}) - ({tr.code(eq.right)}))"
         tr.names[u] = saved
-        self._linear = getattr(self, "_linear", [])
         self._linear.append((u, res))
         return f"_u = 0.0; _r0 = {res}; _u = 1.0; _r1 = {res}; {pyname} = _r0/(_r0 - _r1)"
 
     def _check_linear_solves(self):
-        if not getattr(self, "_linear", None):
+        if not self._linear:
             return
         # Probe the residuals at u = 2 with the other values of a live evaluation.
         R = self._live(0.0, self.y0, [0.0] * len(self.nodes)) if self.nodes else []

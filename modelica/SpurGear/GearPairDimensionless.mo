@@ -1,20 +1,20 @@
 within SpurGear;
 model GearPairDimensionless "Dimensionless spur gear pair with backlash and rectangular time-varying mesh stiffness (seed model)"
-  parameter Real zeta(unit = "1") = 0.02 "Damping ratio ch/(2*me*omega_n)";
-  parameter Real Omega(unit = "1") = 0.7 "Mesh frequency ratio omega_h/omega_n";
-  parameter Real Fm(unit = "1") = 0.1 "Mean force Fm/(km*bh)";
-  parameter Real Fah(unit = "1") = 0.2 "Error amplitude ea/bh";
-  parameter Real a(unit = "1") = 0.116 "Double-tooth stiffness factor";
-  parameter Real b(unit = "1") = 0.414 "Single-tooth stiffness factor";
-  parameter Real eps(unit = "1") = 1.68 "Contact ratio";
-  parameter Real phi(unit = "rad") = 0 "Excitation phase";
+  parameter Real zeta(unit = "1") = 0.02 "Damping ratio zeta = ch/(2 me omega_n)";
+  parameter Real Omega(unit = "1") = 0.7 "Mesh (excitation) frequency over natural frequency, Omega = omega_h/omega_n";
+  parameter Real Fm(unit = "1") = 0.1 "Mean external force, dimensionless";
+  parameter Real Fah(unit = "1") = 0.2 "Transmission error amplitude, dimensionless";
+  parameter Real a(unit = "1") = 0.116 "Double-tooth stiffness factor, k = 1 + a in double-tooth contact";
+  parameter Real b(unit = "1") = 0.414 "Single-tooth stiffness factor, k = 1 - b in single-tooth contact";
+  parameter Real eps(unit = "1") = 1.68 "Contact ratio; double-tooth contact lasts (eps - 1) of each mesh period";
+  parameter Real phi(unit = "rad") = 0 "Initial phase of the transmission error excitation";
 
-  Real X(unit = "1", start = 0, fixed = true) "Dynamic transmission error x/bh";
-  Real V(unit = "1", start = 0, fixed = true) "Velocity dX/dtau";
-  output Real k(unit = "1") "Current mesh stiffness kh/km";
-  output Real f(unit = "1") "Dead-zone value f(X)";
-  output Real Fmesh(unit = "1") "Mesh force k*f";
-  output Integer contact "Contact state: 1 drive side (X>1), 0 separated, -1 back side (X<-1)";
+  Real X(unit = "1", start = 0, fixed = true) "Dynamic transmission error over half backlash, X = x/bh";
+  Real V(unit = "1", start = 0, fixed = true) "Dimensionless velocity V = dX/dtau";
+  output Real k(unit = "1") "Normalised mesh stiffness k(tau): 1 + a (double-tooth) or 1 - b (single-tooth)";
+  output Real f(unit = "1") "Backlash dead-zone function f(X)";
+  output Real Fmesh(unit = "1") "Elastic mesh force k(tau) f(X)";
+  output Integer contact "Contact state: 1 drive-side contact (X > 1), 0 separated, -1 back-side contact (X < -1)";
 
 protected
   final parameter Real T(unit = "1") = 2*SpurGear.pi/Omega "Mesh period 2*pi/Omega";
