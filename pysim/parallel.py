@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
@@ -21,6 +22,12 @@ def default_jobs() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def _ignore_interrupts() -> None:
+    # Ctrl-C reaches the whole process group; only the parent reacts (it stops
+    # the pool and keeps the finished points), so workers exit without tracebacks.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _call(task: tuple[Callable[..., Any], int, tuple]) -> tuple[int, Any]:
@@ -64,7 +71,7 @@ def imap_points(
                 bar.update()
             return
         chunk = max(1, min(16, len(tasks) // (8 * jobs)))
-        with mp.get_context("fork").Pool(jobs) as pool:
+        with mp.get_context("fork").Pool(jobs, initializer=_ignore_interrupts) as pool:
             for index, value in pool.imap_unordered(_call, tasks, chunksize=chunk):
                 yield index, value
                 bar.update()

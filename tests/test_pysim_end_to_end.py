@@ -1,0 +1,55 @@
+"""pysim through the FMU against the independent scipy oracle (pysim.reference).
+
+Measured from zero initial conditions over 20 periods (zeta = 0.02): the exact
+solver's Poincaré points agree with the oracle to <= 3e-8 and CVODE
+(rtol 1e-10) to <= 3e-5; the extremes to ~1e-10 (exact) and ~1e-7 (CVODE).
+The transient from zero is chaotic at several Omega, so differences grow
+beyond ~20 periods; the label check uses zeta = 0.08 (fast convergence).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pysim.classify import classify
+from pysim.impact import impact_type
+from pysim.orbit import OrbitSettings, integrate_orbit
+from pysim.params import GearParams
+from pysim.reference import integrate_orbit as reference_orbit
+from pysim.session import SolverSettings
+
+N = 20
+TOL = {"exact": 1e-7, "cvode": 1e-4}
+EXTREMES_TOL = {"exact": 1e-8, "cvode": 1e-6}
+CASES = (0.7, 1.3, 1.7)
+
+
+@pytest.fixture(scope="module")
+def references():
+    return {om: reference_orbit(GearParams(Omega=om), 0.0, 0.0, N) for om in CASES}
+
+
+@pytest.mark.parametrize("solver", ["exact", "cvode"])
+@pytest.mark.parametrize("omega", CASES)
+def test_poincare_points_and_extremes_match_the_oracle(references, omega, solver):
+    ref = references[omega]
+    orbit = integrate_orbit(GearParams(Omega=omega), 0.0, 0.0, OrbitSettings(0, N), SolverSettings(solver))
+    err = np.abs(orbit.poincare - ref.poincare[1:]).max()
+    assert err <= TOL[solver], err
+    assert abs(orbit.x_min - ref.x_min) <= EXTREMES_TOL[solver]
+    assert abs(orbit.x_max - ref.x_max) <= EXTREMES_TOL[solver]
+    assert impact_type(orbit.x_min, orbit.x_max) == impact_type(ref.x_min, ref.x_max)
+
+
+def test_label_from_fmu_equals_label_from_oracle_points():
+    params = GearParams(Omega=0.7, zeta=0.08)
+    n_tr, n_s = 40, 32
+    ref = reference_orbit(params, 0.0, 0.0, n_tr + n_s, n_sample=n_s)
+    orbit = integrate_orbit(params, 0.0, 0.0, OrbitSettings(n_tr, n_s))
+    fmu_label = classify(orbit.poincare, orbit.lle, scale=orbit.x_max - orbit.x_min)
+    ref_label = classify(ref.poincare[-n_s:], orbit.lle, scale=ref.x_max - ref.x_min)
+    assert fmu_label.period is not None
+    assert fmu_label.label == ref_label.label
+    assert impact_type(orbit.x_min, orbit.x_max) == impact_type(ref.x_min, ref.x_max)
+    assert abs(orbit.x_min - ref.x_min) <= 1e-8 and abs(orbit.x_max - ref.x_max) <= 1e-8
