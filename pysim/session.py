@@ -131,6 +131,7 @@ class FmuSession:
         self._real_vrs_address = ctypes.addressof(self._real_vrs)
         self._int_vrs = [self.vr[n] for n in STEP_COUNTERS]
         self._n_real = n_real
+        self._one_step = np.empty((1, n_real))
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
@@ -171,7 +172,7 @@ class FmuSession:
 
     def step(self, h: float) -> tuple[float, ...]:
         """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
-        return tuple(self.run_steps(1, h)[0])
+        return tuple(self.run_steps(1, h, self._one_step)[0])
 
     def run_steps(self, n: int, h: float, out: np.ndarray | None = None) -> np.ndarray:
         """Take ``n`` steps of size ``h``; row ``i`` holds :data:`STEP_OUTPUTS` after step ``i``.

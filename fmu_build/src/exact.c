@@ -7,10 +7,19 @@
  * Its solution from a point y0 over a local time h is
  *     y(h) = E(h) (y0 - yp(0)) + yp(h),   E(h) = exp(M h),
  * for a particular solution yp. Boundaries X = +-1 and turning points V = 0
- * are approached by "safe steps": with B a bound on |g''| over the remaining
- * piece, g cannot reach zero before the positive root of g + g' s - B s^2/2,
- * so no pair of crossings can hide inside a step, and the steps converge
- * quadratically onto a transversal crossing. */
+ * are approached by "safe steps": a step over which a lower bound of
+ * g = sign (X - level) (or of sign V) provably stays positive, so no pair of
+ * crossings can hide inside a step. Two lower bounds are used, and the longer
+ * of the two certified steps is taken:
+ *   - g + g' s - B2 s^2 / 2 with B2 >= |g''| over the piece (robust far away);
+ *   - g + g' s - (max(-g'', 0) + B3 c) s^2 / 2, valid on [0, c] because
+ *     g''(t) >= g''(0) - B3 t there (B3 >= |g'''|). It uses the true
+ *     curvature, so the steps converge cubically onto a crossing instead of
+ *     quadratically: about 4 steps per crossing or turning point, not 6.
+ *
+ * Cost: each step needs the forcing phase's sine and cosine at its end, which
+ * are kept and reused at the start of the next step, and one exponential and
+ * (in contact) one sine-cosine pair for the homogeneous flow. */
 #include "exact.h"
 
 #include <math.h>
@@ -24,22 +33,23 @@ typedef struct {
     double e11, e12, e21, e22;
 } Mat2;
 
+/* Sine and cosine of the forcing phase theta at one instant. */
+typedef struct {
+    double theta, sn, cs;
+} Phase;
+
 enum { MAX_BISECTIONS = 200 };
 
 /* Contact within this distance of X = +-1 is contact. */
 static const double TOL_CONTACT = 1e-13;
 /* |V| below this counts as a turning point for the extremes. */
 static const double TOL_TURN = 1e-9;
+/* Motion of X below this within a step cannot change its extremes. */
+static const double TOL_EXTREME = 1e-15;
+/* Largest B2 dt^2 of a Newton step onto a boundary (twice the X error it may leave). */
+static const double SNAP_TOL = 1e-16;
 /* Distance from the boundary after which a grazing can be counted again. */
 static const double GRAZE_REARM = 1e-9;
-
-static double phi1(double z) { return z == 0.0 ? 1.0 : expm1(z) / z; }
-
-static double phi2(double z) {
-    if (fabs(z) < 1e-2)
-        return 0.5 + z * (1.0 / 6 + z * (1.0 / 24 + z * (1.0 / 120 + z * (1.0 / 720 + z / 5040))));
-    return (expm1(z) - z) / (z * z);
-}
 
 void exact_setup(ExactSolver *s, const ModelData *m) {
     const double W = m->Omega, A = m->Fah * W * W, zeta = m->zeta;
@@ -59,6 +69,7 @@ void exact_setup(ExactSolver *s, const ModelData *m) {
                 L->P = L->Q = 0.0;
                 L->resonance = -A / (2.0 * W);
             }
+            L->amp = hypot(L->P, L->Q);
             const double mu2 = zeta * zeta - L->kappa;
             L->underdamped = mu2 < 0.0;
             L->w = L->underdamped ? sqrt(-mu2) : 0.0;
@@ -67,39 +78,77 @@ void exact_setup(ExactSolver *s, const ModelData *m) {
     }
 }
 
-static Mat2 flow_matrix(const LinearPiece *L, double zeta, double h) {
-    double eC, eS;
-    if (L->underdamped) {
-        const double d = exp(-zeta * h);
-        eC = d * cos(L->w * h);
-        eS = d * sin(L->w * h) / L->w;
-    } else {
-        /* written with decaying exponentials only, so large damping cannot overflow */
-        const double lo = exp(-(L->mu + zeta) * h);
-        eC = 0.5 * (exp((L->mu - zeta) * h) + lo);
-        eS = lo * h * phi1(2.0 * L->mu * h);
-    }
-    const Mat2 E = {eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
-    return E;
+static Phase phase_at(double theta) {
+    Phase p = {theta, 0.0, 0.0};
+    sincos(theta, &p.sn, &p.cs);
+    return p;
 }
 
-static State particular(const LinearPiece *L, const ModelData *m, double theta0, double h) {
-    const double W = m->Omega, th = theta0 + W * h, sn = sin(th), cs = cos(th);
+/* The phase at 'theta', reusing the last evaluation when it was at the same
+ * instant (the end of the previous step is the start of the next). */
+static const Phase *phase_cached(Phase *cache, double theta) {
+    if (cache->theta != theta) *cache = phase_at(theta);
+    return cache;
+}
+
+/* Periodic part of the particular solution at local time h, phase ph. */
+static State periodic_particular(const LinearPiece *L, double W, const Phase *ph, double h) {
     State y;
     if (L->resonance == 0.0) {
-        y.x = L->P * sn + L->Q * cs;
-        y.v = W * (L->P * cs - L->Q * sn);
+        y.x = L->P * ph->sn + L->Q * ph->cs;
+        y.v = W * (L->P * ph->cs - L->Q * ph->sn);
     } else {
-        y.x = L->resonance * h * cs;
-        y.v = L->resonance * (cs - W * h * sn);
+        y.x = L->resonance * h * ph->cs;
+        y.v = L->resonance * (ph->cs - W * h * ph->sn);
     }
-    if (L->kappa > 0.0) {
-        y.x += L->c0 / L->kappa;
+    return y;
+}
+
+/* Particular solution at the start of a piece (local time 0). In free flight
+ * the constant force's part starts at rest at 0, so only contact adds to it. */
+static State particular_start(const LinearPiece *L, double W, const Phase *ph) {
+    State y = periodic_particular(L, W, ph, 0.0);
+    if (L->kappa > 0.0) y.x += L->c0 / L->kappa;
+    return y;
+}
+
+/* State after local time h from y0 (p0 = particular at the start); 'end' is
+ * the phase at the end, which the caller keeps for the next step. */
+static State advance_state(const LinearPiece *L, const ModelData *m, State y0, State p0, const Phase *end,
+                           double h, Mat2 *E) {
+    const double zeta = m->zeta;
+    State p1 = periodic_particular(L, m->Omega, end, h);
+    if (L->kappa == 0.0) {
+        /* free flight, X'' + 2 zeta X' = c0 + ...: one expm1 gives the flow
+         * and the constant force's response, phi1 = expm1(z)/z and
+         * phi2 = (expm1(z) - z)/z^2 with z = -2 zeta h */
+        const double z = -2.0 * zeta * h, em = expm1(z);
+        const double f1 = z == 0.0 ? 1.0 : em / z;
+        const double f2 = fabs(z) < 1e-2
+                              ? 0.5 + z * (1.0 / 6 + z * (1.0 / 24 + z * (1.0 / 120 + z * (1.0 / 720 + z / 5040))))
+                              : (em - z) / (z * z);
+        p1.x += L->c0 * h * h * f2;
+        p1.v += L->c0 * h * f1;
+        *E = (Mat2){1.0, h * f1, 0.0, 1.0 + em};
     } else {
-        const double z = -2.0 * m->zeta * h;
-        y.x += L->c0 * h * h * phi2(z);
-        y.v += L->c0 * h * phi1(z);
+        p1.x += L->c0 / L->kappa;
+        double eC, eS;
+        if (L->underdamped) {
+            const double d = exp(-zeta * h);
+            double sw, cw;
+            sincos(L->w * h, &sw, &cw);
+            eC = d * cw;
+            eS = d * sw / L->w;
+        } else {
+            /* written with decaying exponentials only, so large damping cannot overflow */
+            const double lo = exp(-(L->mu + zeta) * h), z = 2.0 * L->mu * h;
+            eC = 0.5 * (exp((L->mu - zeta) * h) + lo);
+            eS = lo * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+        }
+        *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
     }
+    const double hx = y0.x - p0.x, hv = y0.v - p0.v;
+    const State y = {E->e11 * hx + E->e12 * hv + p1.x, E->e21 * hx + E->e22 * hv + p1.v};
     return y;
 }
 
@@ -108,35 +157,33 @@ static State apply_generator(const LinearPiece *L, double zeta, State y) {
     return r;
 }
 
-/* Bounds on |X''| (b2) and |X'''| (b3) over [0, H] from the current point. */
-static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double *b2,
-                              double *b3) {
+/* Bounds b[n] on |d^n X / dt^n|, n = 2, 3, 4, over [0, H] from the current
+ * point; yh0 is the homogeneous part (state minus particular). Each
+ * derivative of the homogeneous part is itself a homogeneous solution, whose
+ * magnitude is at most |x0| + |zeta x0 + v0| min(t, 1/w). */
+static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double b[5]) {
     const double zeta = m->zeta, W = m->Omega;
-    const State z1 = apply_generator(L, zeta, yh0);
-    const State z2 = apply_generator(L, zeta, z1);
-    const State z3 = apply_generator(L, zeta, z2);
     double smax = H;
     if (L->underdamped && 1.0 / L->w < smax) smax = 1.0 / L->w;
-    double h2 = fabs(z2.x) + smax * fabs(zeta * z2.x + z2.v);
-    double h3 = fabs(z3.x) + smax * fabs(zeta * z3.x + z3.v);
-    if (L->resonance == 0.0) {
-        const double amp = hypot(L->P, L->Q);
-        h2 += W * W * amp;
-        h3 += W * W * W * amp;
-    } else {
-        h2 += fabs(L->resonance) * (2.0 * W + W * W * H);
-        h3 += fabs(L->resonance) * (3.0 * W * W + W * W * W * H);
+    State z = apply_generator(L, zeta, yh0);
+    double Wn = W, decay = 1.0; /* W^n, (2 zeta)^(n-2) */
+    for (int n = 2; n <= 4; n++) {
+        z = apply_generator(L, zeta, z);
+        Wn *= W;
+        double hn = fabs(z.x) + smax * fabs(zeta * z.x + z.v);
+        if (L->resonance == 0.0)
+            hn += Wn * L->amp;
+        else /* n-th derivative of h cos(theta): at most n W^(n-1) + W^n h */
+            hn += fabs(L->resonance) * (n * Wn / W + Wn * H);
+        if (L->kappa == 0.0) /* the constant force's response: c0 (-2 zeta)^(n-2) exp(-2 zeta t) */
+            hn += fabs(L->c0) * decay;
+        decay *= 2.0 * zeta;
+        /* a relative margin covers rounding in the bound itself */
+        b[n] = hn * (1.0 + 1e-10) + 1e-300;
     }
-    if (L->kappa == 0.0) {
-        h2 += fabs(L->c0);
-        h3 += 2.0 * zeta * fabs(L->c0);
-    }
-    /* a relative margin covers rounding in the bound itself */
-    *b2 = h2 * (1.0 + 1e-10) + 1e-300;
-    *b3 = h3 * (1.0 + 1e-10) + 1e-300;
 }
 
-/* Largest s such that g + gd s - B s^2 / 2 stays positive on [0, s). */
+/* Largest s such that g + gd s - B s^2 / 2 stays positive on [0, s) (B > 0). */
 static double safe_step(double g, double gd, double B) {
     if (g <= 0.0) g = 0.0;
     const double disc = sqrt(gd * gd + 2.0 * B * g);
@@ -144,12 +191,20 @@ static double safe_step(double g, double gd, double B) {
     return disc - gd > 0.0 ? 2.0 * g / (disc - gd) : 0.0;
 }
 
-static State advance_state(const LinearPiece *L, const ModelData *m, double theta0, State y0, double h, Mat2 *E) {
-    const State p0 = particular(L, m, theta0, 0.0), p1 = particular(L, m, theta0, h);
-    const double hx = y0.x - p0.x, hv = y0.v - p0.v;
-    *E = flow_matrix(L, m->zeta, h);
-    const State y = {E->e11 * hx + E->e12 * hv + p1.x, E->e21 * hx + E->e22 * hv + p1.v};
-    return y;
+/* A step in (0, cap] over which g stays positive, given g, g', g'' at the
+ * start, B2 >= |g''| and B3 >= |g'''| up to 'cap' (see the header comment).
+ * 'margin' covers rounding in gdd. */
+static double certified_step(double g, double gd, double gdd, double B2, double B3, double cap, double margin) {
+    /* most boundaries are far: the whole of 'cap' is safe, no roots needed */
+    if (g + (gd < 0.0 ? gd : 0.0) * cap - 0.5 * B2 * cap * cap > 0.0) return cap;
+    const double far = safe_step(g, gd, B2);
+    const double curv = (gdd < 0.0 ? -gdd : 0.0) + margin;
+    double c = safe_step(g, gd, curv); /* root of the local parabola */
+    if (c > cap) c = cap;
+    double near = safe_step(g, gd, curv + B3 * c);
+    if (near > c) near = c;
+    const double best = far > near ? far : near;
+    return best < cap ? best : cap;
 }
 
 /* A boundary X = level of a region, oriented so that g = sign (X - level) > 0 inside. */
@@ -179,14 +234,15 @@ static void multiply_tangent(const Mat2 *E, double *tx, double *tv) {
 }
 
 /* Earliest h in (0, h_hi] where sign (X(h) - level) reaches 0, given it is >= 0 at 0 and < 0 at h_hi. */
-static double locate_crossing(const LinearPiece *L, const ModelData *m, double theta0, State y0,
+static double locate_crossing(const LinearPiece *L, const ModelData *m, double o, State y0, State p0,
                               const Boundary *bd, double h_hi) {
     double lo = 0.0, hi = h_hi;
     Mat2 E;
     for (int i = 0; i < MAX_BISECTIONS && hi - lo > 0.0; i++) {
         const double mid = 0.5 * (lo + hi);
         if (mid <= lo || mid >= hi) break;
-        const State y = advance_state(L, m, theta0, y0, mid, &E);
+        const Phase end = phase_at(m->Omega * (o + mid) + m->phi);
+        const State y = advance_state(L, m, y0, p0, &end, mid, &E);
         if (bd->sign * (y.x - bd->level) >= 0.0)
             lo = mid;
         else
@@ -204,6 +260,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
     int armed[2] = {fabs(y.x - 1.0) > TOL_CONTACT, fabs(y.x + 1.0) > TOL_CONTACT}; /* [level +1, level -1] */
     const int64_t periods = n_end - m->period_index + 1;
     long long budget = 100000LL + 20000LL * (periods > 0 ? periods : 1);
+    Phase cache = {NAN, 0.0, 0.0}; /* NaN never equals a phase */
 
     while (m->period_index < n_end || (m->period_index == n_end && m->offset < offset_end)) {
         double o = m->offset;
@@ -219,16 +276,31 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                 return 1;
             }
             const LinearPiece *L = &s->piece[phase][m->contact + 1];
-            const double theta0 = W * o + m->phi, H = o_stop - o;
-            const double acc = L->c0 + A * sin(theta0) - L->kappa * y.x - 2.0 * zeta * y.v;
+            const double H = o_stop - o;
+            const Phase *ph = phase_cached(&cache, W * o + m->phi);
+            const State p0 = particular_start(L, W, ph);
+            const double acc = L->c0 + A * ph->sn - L->kappa * y.x - 2.0 * zeta * y.v;
             Boundary bd[2];
             const int nb = region_boundaries(m->contact, bd);
+            double bnd[5];
+            derivative_bounds(L, m, (State){y.x - p0.x, y.v - p0.v}, H, bnd);
 
             int crossed = -1;
             for (int j = 0; j < nb; j++) {
                 const double g = bd[j].sign * (y.x - bd[j].level), gd = bd[j].sign * y.v, gdd = bd[j].sign * acc;
                 int *arm = &armed[bd[j].level > 0 ? 0 : 1];
                 if (g > GRAZE_REARM) *arm = 1;
+                /* Close to a transversal crossing, one Newton step lands on it: with
+                 * g' < 0 and g'^2 > 2 B2 g, g stays decreasing until it has crossed,
+                 * so the crossing is certain and the first one, and the step
+                 * dt = g / -g' misses it by at most B2 dt^2 / 2 <= SNAP_TOL / 2 in X.
+                 * Without this the safe steps would creep on, below the minimum step. */
+                const int newton = g > 0.0 && gd < 0.0 && g <= -gd * H && gd * gd > 2.0 * bnd[2] * g &&
+                                   bnd[2] * g * g <= SNAP_TOL * gd * gd;
+                if (newton) {
+                    crossed = j;
+                    break;
+                }
                 if (g > TOL_CONTACT) continue;
                 /* at the boundary: it is a crossing if the local parabola leaves the region */
                 if (gd < 0.0 ? (gdd <= 0.0 || gd * gd > 2.0 * gdd * g) : gdd < 0.0 && gd == 0.0) {
@@ -247,7 +319,8 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                 if (dt > H) dt = H;
                 if (dt > 0.0) {
                     Mat2 E;
-                    y = advance_state(L, m, theta0, y, dt, &E);
+                    const Phase *end = phase_cached(&cache, W * (o + dt) + m->phi);
+                    y = advance_state(L, m, y, p0, end, dt, &E);
                     multiply_tangent(&E, &tx, &tv);
                     o += dt;
                 }
@@ -257,27 +330,33 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                 continue;
             }
 
-            const State p0 = particular(L, m, theta0, 0.0);
-            double b2, b3;
-            derivative_bounds(L, m, (State){y.x - p0.x, y.v - p0.v}, H, &b2, &b3);
+            const double jerk = A * W * ph->cs - L->kappa * y.v - 2.0 * zeta * acc;
+            /* rounding in acc and jerk, relative to the size of their terms */
+            const double margin2 = 1e-12 * bnd[2], margin3 = 1e-12 * bnd[3];
             double step = H;
             for (int j = 0; j < nb; j++) {
-                const double sj = safe_step(bd[j].sign * (y.x - bd[j].level), bd[j].sign * y.v, b2);
-                if (sj < step) step = sj;
+                const double sg = bd[j].sign;
+                step = certified_step(sg * (y.x - bd[j].level), sg * y.v, sg * acc, bnd[2], bnd[3], step, margin2);
             }
-            /* turning points, so that the extremes over a step are exact */
-            const double vsign = fabs(y.v) > TOL_TURN ? (y.v > 0.0 ? 1.0 : -1.0) : (acc >= 0.0 ? 1.0 : -1.0);
-            const double sv = safe_step(fmax(vsign * y.v, 0.0), vsign * acc, b3);
-            if (sv < step) step = sv;
+            /* turning points, so that the extremes over a step are exact; moot
+             * where X cannot move by TOL_EXTREME over the step (e.g. at rest,
+             * where no step away from V = 0 could be certified) */
+            if (fabs(y.v) * step + 0.5 * bnd[2] * step * step > TOL_EXTREME) {
+                const double vsign = fabs(y.v) > TOL_TURN ? (y.v > 0.0 ? 1.0 : -1.0) : (acc >= 0.0 ? 1.0 : -1.0);
+                const double gv = vsign * y.v > 0.0 ? vsign * y.v : 0.0;
+                step = certified_step(gv, vsign * acc, vsign * jerk, bnd[3], bnd[4], step, margin3);
+            }
             if (step < min_step) step = fmin(min_step, H);
 
             Mat2 E;
-            State yn = advance_state(L, m, theta0, y, step, &E);
+            const Phase *end = phase_cached(&cache, W * (o + step) + m->phi);
+            State yn = advance_state(L, m, y, p0, end, step, &E);
             for (int j = 0; j < nb; j++) {
                 if (bd[j].sign * (yn.x - bd[j].level) < -TOL_CONTACT) {
                     /* only a forced minimum step can jump a boundary: find where */
-                    step = locate_crossing(L, m, theta0, y, &bd[j], step);
-                    yn = advance_state(L, m, theta0, y, step, &E);
+                    step = locate_crossing(L, m, o, y, p0, &bd[j], step);
+                    end = phase_cached(&cache, W * (o + step) + m->phi);
+                    yn = advance_state(L, m, y, p0, end, step, &E);
                 }
             }
             multiply_tangent(&E, &tx, &tv);
@@ -285,8 +364,9 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             o = (o_stop - (o + step) <= 4.0 * 2.220446049250313e-16 * T) ? o_stop : o + step;
             if (y.x < m->x_min) m->x_min = y.x;
             if (y.x > m->x_max) m->x_max = y.x;
-            const double norm = hypot(tx, tv);
-            if (norm > 1e100 || norm < 1e-100) {
+            const double norm2 = tx * tx + tv * tv;
+            if (norm2 > 1e200 || norm2 < 1e-200) {
+                const double norm = sqrt(norm2);
                 log_growth += log(norm);
                 tx /= norm;
                 tv /= norm;

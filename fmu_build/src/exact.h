@@ -10,6 +10,7 @@ typedef struct {
     double kappa;     /* stiffness acting in the region (0 when separated) */
     double c0;        /* constant forcing: Fm + kappa * region */
     double P, Q;      /* periodic particular solution P sin(theta) + Q cos(theta) */
+    double amp;       /* hypot(P, Q), the periodic particular's amplitude */
     double resonance; /* undamped resonance: particular c h cos(theta), else 0 */
     int underdamped;
     double w;         /* damped frequency (underdamped) */

@@ -1,0 +1,329 @@
+"""Speed and accuracy benchmark of the ways to integrate the gear pair.
+
+``python -m pysim.bench --out results/bench.json`` (``make bench``) times the
+same work, a start from rest at a fixed set of excitation frequencies, with
+
+* ``fmpy_me``: fmpy's Model Exchange driver (``simulate_fmu``, CVode, events);
+* ``cvode_cs``: the FMU's Co-Simulation with its built-in CVODE, through the session;
+* ``exact_cs``: the FMU's closed-form piecewise-linear integrator, through the session;
+* ``solve_ivp``: the scipy script a Python user would write (:mod:`pysim.reference`
+  at a moderate tolerance, DOP853 with contact events and stiffness breaks).
+
+For each it reports the cost per excitation period (median of repeats) and its
+accuracy: the largest Poincaré-point error over the first periods against the
+oracle (:mod:`pysim.reference` at ``rtol = atol = 1e-12``). Only the first
+periods are compared because the chaotic cases diverge from any reference.
+Then the wall time and peak memory of the full seed study
+(``python -m pysim reproduce``) and the speed-up from one to two worker
+processes on a fixed parallel sweep.
+
+This is a measurement, not a test: nothing here fails on a slow machine; the
+targets are printed with PASS or MISS.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing as mp
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .params import GearParams
+from .session import SolverSettings, get_session
+
+#: Excitation frequencies of the common workload.
+OMEGAS = (0.8, 1.0, 1.3, 1.6)
+#: Periods per frequency for the fast methods and for the slow ones.
+FAST_PERIODS = 200
+SLOW_PERIODS = 100
+#: Periods compared against the oracle.
+ACCURACY_PERIODS = 20
+EARLY_PERIODS = 3
+REPEATS = 3
+
+CVODE_SETTINGS = SolverSettings("cvode", rtol=1e-10, atol=1e-12)
+EXACT_SETTINGS = SolverSettings("exact")
+#: The "typical user" scipy tolerance.
+USER_RTOL, USER_ATOL = 1e-9, 1e-12
+
+#: Targets: (name, numerator method, denominator method, least ratio).
+RATIO_TARGETS = (
+    ("exact_cs vs cvode_cs", "cvode_cs", "exact_cs", 10.0),
+    ("exact_cs vs solve_ivp", "solve_ivp", "exact_cs", 500.0),
+    ("cvode_cs vs fmpy_me", "fmpy_me", "cvode_cs", 20.0),
+)
+SPEEDUP_TARGET = 1.5
+
+#: Parallel sweep workload: frequencies x periods with the exact integrator.
+SWEEP_OMEGAS = tuple(np.linspace(0.7, 1.7, 48))
+SWEEP_PERIODS = 1500
+
+
+# ---------------------------------------------------------------- the methods
+def _session_run(params: GearParams, settings: SolverSettings, n_periods: int) -> np.ndarray:
+    session = get_session()
+    session.start(params, 0.0, 0.0, settings)
+    T = params.period
+    if hasattr(session, "run_steps"):  # the fast path: one loop, outputs into a numpy array
+        return session.run_steps(n_periods, T)[:, :2]
+    points = np.empty((n_periods, 2))
+    for n in range(n_periods):
+        out = session.step(T)
+        points[n, 0], points[n, 1] = out[0], out[1]
+    return points
+
+
+def run_exact(params: GearParams, n_periods: int) -> np.ndarray:
+    return _session_run(params, EXACT_SETTINGS, n_periods)
+
+
+def run_cvode(params: GearParams, n_periods: int) -> np.ndarray:
+    return _session_run(params, CVODE_SETTINGS, n_periods)
+
+
+def run_fmpy_me(params: GearParams, n_periods: int) -> np.ndarray:
+    import fmpy
+
+    session = get_session()  # reuse its extracted FMU and model description
+    T = params.period
+    result = fmpy.simulate_fmu(
+        session.unzip_dir,
+        model_description=session.model_description,
+        fmi_type="ModelExchange",
+        start_values=params.as_dict(),
+        stop_time=n_periods * T,
+        relative_tolerance=1e-10,
+        output_interval=T,
+        output=["X", "V"],
+    )
+    t = result["time"]
+    points = np.empty((n_periods, 2))
+    for n in range(1, n_periods + 1):
+        # event rows can share a time with an output row; take the last one there
+        i = int(np.searchsorted(t, n * T * (1 + 1e-12), side="right")) - 1
+        if abs(t[i] - n * T) > 1e-9 * n * T:
+            raise RuntimeError(f"fmpy gave no output at tau = {n * T} (nearest {t[i]})")
+        points[n - 1] = result["X"][i], result["V"][i]
+    return points
+
+
+def run_solve_ivp(params: GearParams, n_periods: int) -> np.ndarray:
+    from .reference import integrate_orbit
+
+    orbit = integrate_orbit(params, 0.0, 0.0, n_periods, rtol=USER_RTOL, atol=USER_ATOL)
+    return np.asarray(orbit.poincare)[1:]
+
+
+METHODS = {
+    "fmpy_me": (run_fmpy_me, SLOW_PERIODS, "fmpy simulate_fmu ModelExchange, CVode rtol 1e-10, output every T"),
+    "cvode_cs": (run_cvode, FAST_PERIODS, "FMU Co-Simulation, CVODE rtol 1e-10 atol 1e-12, one doStep per T"),
+    "exact_cs": (run_exact, FAST_PERIODS, "FMU Co-Simulation, exact piecewise-linear, one doStep per T"),
+    "solve_ivp": (run_solve_ivp, SLOW_PERIODS,
+                  f"pysim.reference (DOP853, events, breaks) rtol {USER_RTOL:g} atol {USER_ATOL:g}"),
+}
+
+
+def oracle_points(omegas, n_periods: int) -> dict[float, np.ndarray]:
+    from .reference import integrate_orbit
+
+    return {om: np.asarray(integrate_orbit(GearParams(Omega=om), 0.0, 0.0, n_periods,
+                                           rtol=1e-12, atol=1e-12).poincare)[1:]
+            for om in omegas}
+
+
+def time_method(name: str, oracle: dict[float, np.ndarray], repeats: int, omegas) -> dict:
+    func, n_periods, description = METHODS[name]
+    func(GearParams(Omega=omegas[0]), 2)  # warm-up: imports, FMU load
+    per_period = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for om in omegas:
+            func(GearParams(Omega=om), n_periods)
+        per_period.append((time.perf_counter() - t0) / (n_periods * len(omegas)))
+    errors, early = {}, {}
+    for om in omegas:
+        points = func(GearParams(Omega=om), ACCURACY_PERIODS)
+        errors[str(om)] = float(np.max(np.abs(points - oracle[om])))
+        # before chaotic transients amplify the oracle's own error
+        early[str(om)] = float(np.max(np.abs(points[:EARLY_PERIODS] - oracle[om][:EARLY_PERIODS])))
+    return {
+        "description": description,
+        "periods_per_omega": n_periods,
+        "seconds_per_period": statistics.median(per_period),
+        "seconds_per_period_repeats": per_period,
+        "max_poincare_error": max(errors.values()),
+        "poincare_error_by_omega": errors,
+        f"max_poincare_error_first_{EARLY_PERIODS}": max(early.values()),
+    }
+
+
+def exact_c_only(omegas, n_periods: int = 20000, repeats: int = REPEATS) -> dict:
+    """Cost of the exact integrator without Python: one doStep over many periods."""
+    session = get_session()
+    out = {}
+    for om in omegas:
+        params = GearParams(Omega=om)
+        best = []
+        for _ in range(repeats):
+            session.start(params, 0.0, 0.0, EXACT_SETTINGS)
+            t0 = time.perf_counter()
+            session.step(n_periods * params.period)
+            best.append((time.perf_counter() - t0) / n_periods)
+        out[str(om)] = statistics.median(best)
+    return {"periods": n_periods, "seconds_per_period_by_omega": out,
+            "seconds_per_period": statistics.median(out.values())}
+
+
+# ------------------------------------------------------------ the seed study
+def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
+    with tempfile.TemporaryDirectory(prefix="bench-reproduce-") as tmp:
+        cmd = [sys.executable, "-m", "pysim", "reproduce", "--out", tmp]
+        if jobs is not None:
+            cmd += ["--jobs", str(jobs)]
+        if quick:
+            cmd.append("--quick")
+        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        t0 = time.perf_counter()
+        try:
+            proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                  timeout=timeout)
+        except subprocess.TimeoutExpired:
+            return {"command": " ".join(cmd), "status": f"timed out after {timeout:.0f} s"}
+        wall = time.perf_counter() - t0
+        peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    result = {"command": " ".join(cmd), "wall_seconds": wall, "returncode": proc.returncode,
+              # the largest single descendant process seen so far (Linux reports KiB)
+              "peak_child_rss_mib": peak_kib / 1024.0,
+              "peak_is_from_this_run": peak_kib > before}
+    result["status"] = "ok" if proc.returncode == 0 else "failed: " + proc.stderr.strip()[-400:]
+    return result
+
+
+def reproduce_available() -> bool:
+    proc = subprocess.run([sys.executable, "-m", "pysim", "reproduce", "--help"],
+                          capture_output=True, text=True)
+    return proc.returncode == 0
+
+
+# ------------------------------------------------------------ parallel sweep
+def _sweep_point(om: float) -> float:
+    points = run_exact(GearParams(Omega=float(om)), SWEEP_PERIODS)
+    return float(points[-1, 0])
+
+
+def parallel_sweep(jobs: int) -> float:
+    """Wall time of the fixed sweep on 'jobs' worker processes (fork, so no re-import)."""
+    ctx = mp.get_context("fork")
+    t0 = time.perf_counter()
+    with ctx.Pool(jobs) as pool:
+        pool.map(_sweep_point, SWEEP_OMEGAS, chunksize=1)
+    return time.perf_counter() - t0
+
+
+# ------------------------------------------------------------------ report
+def _fmt_seconds(s: float) -> str:
+    if s < 1e-3:
+        return f"{s * 1e6:.2f} us"
+    if s < 1:
+        return f"{s * 1e3:.2f} ms"
+    return f"{s:.2f} s"
+
+
+def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> dict:
+    omegas = OMEGAS
+    data: dict = {
+        "machine": {"platform": platform.platform(), "python": platform.python_version(),
+                    "cpus": os.cpu_count(), "load_average": os.getloadavg()},
+        "workload": {"omegas": list(omegas), "start": [0.0, 0.0], "fast_periods": FAST_PERIODS,
+                     "slow_periods": SLOW_PERIODS, "accuracy_periods": ACCURACY_PERIODS,
+                     "repeats": repeats,
+                     "oracle": "pysim.reference.integrate_orbit rtol = atol = 1e-12"},
+    }
+    print(f"oracle: {ACCURACY_PERIODS} periods at Omega = {', '.join(map(str, omegas))}", flush=True)
+    oracle = oracle_points(omegas, ACCURACY_PERIODS)
+    methods = {}
+    for name in METHODS:
+        print(f"timing {name} ...", flush=True)
+        methods[name] = time_method(name, oracle, repeats, omegas)
+    data["methods"] = methods
+    data["exact_c_only"] = exact_c_only(omegas)
+    data["session_overhead_per_step"] = (methods["exact_cs"]["seconds_per_period"]
+                                         - data["exact_c_only"]["seconds_per_period"])
+
+    targets = []
+    for label, slow, fast, least in RATIO_TARGETS:
+        ratio = methods[slow]["seconds_per_period"] / methods[fast]["seconds_per_period"]
+        targets.append({"target": f"{label} >= {least:g}x", "measured": ratio, "unit": "x",
+                        "pass": ratio >= least})
+
+    # the seed study
+    study: dict = {}
+    if reproduce == "skip":
+        study["status"] = "skipped (--reproduce skip)"
+    elif not reproduce_available():
+        study["status"] = "skipped: `python -m pysim reproduce` does not exist yet"
+    else:
+        print(f"running the seed study ({reproduce}) ...", flush=True)
+        study = _run_reproduce(None, reproduce == "quick", reproduce_timeout)
+        study["mode"] = reproduce
+    data["seed_study"] = study
+
+    print("parallel sweep on 1 and 2 processes ...", flush=True)
+    one, two = parallel_sweep(1), parallel_sweep(2)
+    speedup = {"workload": f"{len(SWEEP_OMEGAS)} frequencies x {SWEEP_PERIODS} periods, exact integrator",
+               "wall_1": one, "wall_2": two, "speedup": one / two}
+    data["parallel_sweep"] = speedup
+    targets.append({"target": f"1 -> 2 cores speed-up >= {SPEEDUP_TARGET:g}x (sweep)",
+                    "measured": one / two, "unit": "x", "pass": one / two >= SPEEDUP_TARGET})
+    data["targets"] = targets
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(data, indent=2) + "\n")
+
+    print()
+    print(f"{'method':10} {'per period':>12} {'err 20 T':>9} {'err 3 T':>9}  description")
+    for name, m in methods.items():
+        print(f"{name:10} {_fmt_seconds(m['seconds_per_period']):>12} {m['max_poincare_error']:>9.1e} "
+              f"{m[f'max_poincare_error_first_{EARLY_PERIODS}']:>9.1e}  {m['description']}")
+    c = data["exact_c_only"]["seconds_per_period"]
+    print(f"{'exact C':10} {_fmt_seconds(c):>12} {'':>19}  one doStep of {data['exact_c_only']['periods']} "
+          f"periods (no Python)")
+    print()
+    for t in targets:
+        print(f"{'PASS' if t['pass'] else 'MISS'}  {t['target']:45} measured {t['measured']:.1f}{t['unit']}")
+    if "wall_seconds" in study:
+        print(f"seed study: {study['status']}, wall {study['wall_seconds']:.1f} s, "
+              f"peak child RSS {study['peak_child_rss_mib']:.0f} MiB ({study['command']})")
+    else:
+        print(f"seed study: {study['status']}")
+    print(f"sweep: 1 process {one:.2f} s, 2 processes {two:.2f} s ({data['machine']['cpus']} CPUs, "
+          f"load {data['machine']['load_average'][0]:.1f})")
+    print(f"wrote {out}")
+    return data
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pysim.bench", description=__doc__.split("\n")[0])
+    parser.add_argument("--out", type=Path, default=Path("results/bench.json"))
+    parser.add_argument("--repeats", type=int, default=REPEATS)
+    parser.add_argument("--reproduce", choices=("full", "quick", "skip"), default="full",
+                        help="run the seed study in full (default), as a smoke run, or not at all")
+    parser.add_argument("--reproduce-timeout", type=float, default=3600.0, help="seconds")
+    args = parser.parse_args(argv)
+    run(args.out, args.repeats, args.reproduce, args.reproduce_timeout)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
