@@ -62,7 +62,7 @@ def bifurcation(values: np.ndarray, clouds: list[np.ndarray], labels: list[str],
         seen.add(lab)
         ax.plot(np.full(len(pts), values[idx]), pts[:, 0], ".", color=_colour(lab), ms=0.8, mew=0)
     handles = [plt.Line2D([], [], ls="", marker="s", color=_colour(lab), label=lab) for lab in sorted(seen)]
-    ax.legend(handles=handles, fontsize=7, ncol=min(6, len(handles)), loc="upper right", framealpha=0.8)
+    ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="label")
     ax.set_ylabel("Poincaré $X$ at $\\tau = nT$ (dimensionless)")
     ax.set_title(title)
     ax_lle.plot(np.asarray(values)[order], np.asarray(lle)[order], "-", lw=0.7, color="k")

@@ -25,7 +25,8 @@ def row_agreement(seed: SeedRow, rows: list[dict]) -> dict:
     labels = Counter(r["label"] for r in rows)
     n = len(rows)
     agree = sum(labels[lab] for lab in seed.accepted)
-    sensitive = sum(1 for r in rows if str(r.get("sensitive")) == "True")
+    probed = [r for r in rows if str(r.get("sensitive")) in ("True", "False")]
+    sensitive = sum(1 for r in probed if str(r.get("sensitive")) == "True") if probed else None
     fraction = agree / n if n else 0.0
     verdict = "agrees" if fraction >= AGREE else ("partly" if fraction >= PARTLY else "differs")
     return {"n": n, "fraction": fraction, "verdict": verdict, "labels": labels.most_common(),
@@ -47,7 +48,8 @@ def _table(seed_rows, rows: list[dict], symbol: str) -> list[str]:
         a = row_agreement(seed, inside)
         claim = seed.motion + (f" ({seed.note})" if seed.note else "")
         lines.append(f"| {seed.lo:g} – {seed.hi:g} | {claim} | {_labels_text(a['labels'], a['n'])} | "
-                     f"{100 * a['fraction']:.0f}% of {a['n']} | {a['sensitive']} | **{a['verdict']}** |")
+                     f"{100 * a['fraction']:.0f}% of {a['n']} | {'not probed' if a['sensitive'] is None else a['sensitive']} |"
+                     f" **{a['verdict']}** |")
     return lines
 
 
@@ -135,6 +137,35 @@ def _impact(data: dict) -> list[str]:
     return lines
 
 
+def _closest(data: dict) -> list[str]:
+    c = data.get("closest")
+    if not c:
+        return ["(not run)"]
+    scores = ", ".join(f"{name} {100 * v:.0f}%" for name, v in sorted(c["scores"].items(), key=lambda kv: -kv[1]))
+    change = ", ".join(f"{k} = {v:.6g}" for k, v in c["change"].items()) or "no parameter change"
+    lines = [
+        f"Mean share of agreeing grid points over the rows of Tables 2 and 3, per reading: {scores}. "
+        f"The closest is **{c['name']}** ({c['text']}; {change}). It is rerun here at the study's full "
+        "resolution (without the sensitivity probe). This is an investigation of why the literal model differs, "
+        "not a tuned result: the literal model above stays the headline.",
+        "",
+        *_table(TABLE2, c["omega"]["rows"], "Omega"),
+        "",
+        *_boundaries(TABLE2_BOUNDARIES, c["omega"], "Omega"),
+        "",
+        *_table(TABLE3, c["zeta"]["rows"], "zeta"),
+        "",
+        *_boundaries(TABLE3_BOUNDARIES, c["zeta"], "zeta"),
+        "",
+        f"Impact states under this reading ({c['impact']['shape'][0]}x{c['impact']['shape'][1]} grid):",
+        "",
+        *_impact({"impact": c["impact"]}),
+        "",
+        "Figures: `closest_reading/bifurcation_omega.png`, `closest_reading/bifurcation_zeta.png`.",
+    ]
+    return lines
+
+
 def _summary(data: dict) -> list[str]:
     out = []
     for name, seed_rows, key in (("Table 2", TABLE2, "omega"), ("Table 3", TABLE3, "zeta")):
@@ -173,7 +204,10 @@ def build_report(data: dict) -> str:
         "classifier (period on both halves of the window; chaos only with LLE > 0 and 0-1 test K > 0.8; "
         "otherwise `unresolved`)." + (" **Quick run: coarse grids, not the study.**" if data.get("quick") else ""),
         "",
-        f"Wall time: {data['wall_time']:.1f} s on {data['jobs']} worker processes "
+        f"Wall time: {data['wall_time']:.1f} s on {data['jobs']} worker processes, of which "
+        f"{data.get('study_time', data['wall_time']):.1f} s for the seed's studies (Tables 2-4 with LLEs, "
+        "sensitivity probes and boundary bisection, and the study points) and the rest for the alternative "
+        "readings "
         "(" + ", ".join(f"{k}: {v:.1f} s" for k, v in data["timings"].items()) + ").",
         "",
         "## Summary",
@@ -221,6 +255,10 @@ def build_report(data: dict) -> str:
         "(only the look of the diagrams); it is not run.",
         "",
         *_readings(data),
+        "",
+        "## The closest reading at full resolution",
+        "",
+        *_closest(data),
         "",
         "## Figures",
         "",

@@ -22,7 +22,7 @@ from .impact import impact_map
 from .orbit import OrbitSettings, integrate_orbit
 from .parallel import default_jobs, imap_points
 from .params import GearParams
-from .report import write_report
+from .report import row_agreement, rows_in, write_report
 from .seed import STUDY_POINTS, TABLE2, TABLE3
 from .session import SolverSettings
 from .sweep import run_sweep, save_clouds
@@ -192,6 +192,40 @@ def _reading_sweeps(cfg: StudyConfig, jobs: int | None) -> list[dict]:
     return out
 
 
+def reading_score(reading: dict) -> float:
+    """Mean share of grid points agreeing with the seed over the rows of Tables 2 and 3."""
+    fractions = []
+    for seed_rows, key in ((TABLE2, "omega"), (TABLE3, "zeta")):
+        for k, seed in enumerate(seed_rows):
+            inside = rows_in(reading[key], seed.lo, seed.hi, k == len(seed_rows) - 1)
+            fractions.append(row_agreement(seed, inside)["fraction"])
+    return float(np.mean(fractions))
+
+
+def _closest_reading(cfg: StudyConfig, alt: list[dict], out: Path, jobs: int | None) -> dict:
+    """The alternative reading that agrees best with the seed, at the study's full resolution."""
+    scored = [(reading_score(r), r) for r in alt if r["name"] != "literal"]
+    score, best = max(scored, key=lambda item: item[0])
+    full = StudyConfig(**{**asdict(cfg), "probe": False, "orbit": cfg.orbit, "impact_orbit": cfg.impact_orbit})
+    change = best["change"]
+    folder = out / "closest_reading"
+    folder.mkdir(parents=True, exist_ok=True)
+    omega = _sweep("Omega", grid(0.7, 1.7, cfg.omega_step), GearParams(zeta=0.02, **change), full, folder, jobs,
+                   "omega")
+    zeta = _sweep("zeta", grid(0.0, 0.025, cfg.zeta_step), GearParams(Omega=0.7, **change), full, folder, jobs,
+                  "zeta")
+    shape = tuple(min(n, 40) for n in cfg.impact_shape)
+    imap = impact_map(GearParams(Omega=0.7, zeta=0.02, **change), (-2.0, 2.0), (-2.0, 1.0), shape,
+                      cfg.impact_orbit, None, jobs)
+    _bifurcation_figure(omega, folder / "bifurcation_omega.png", f"reading '{best['name']}': Poincaré X vs Omega")
+    _bifurcation_figure(zeta, folder / "bifurcation_zeta.png", f"reading '{best['name']}': Poincaré X vs zeta")
+    for sweep in (omega, zeta):
+        sweep.pop("clouds")
+    return {"name": best["name"], "text": best["text"], "change": change, "score": score,
+            "scores": {r["name"]: reading_score(r) for r in alt}, "omega": omega, "zeta": zeta,
+            "impact": {"percentages": imap.percentages(), "attractors": imap.attractors, "shape": list(shape)}}
+
+
 def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     """Run the seed study and write ``out/REPORT.md``, ``out/study.json`` and the figures."""
     t_start = time.perf_counter()
@@ -216,6 +250,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     points = timed("study points", lambda: [p for _, p in sorted(imap_points(
         _study_point, [(p, v) for p, v, _, _ in STUDY_POINTS], jobs=jobs, desc="study points"))])
     alt = timed("alternative readings", _reading_sweeps, cfg, jobs)
+    closest = timed("closest reading at full resolution", _closest_reading, cfg, alt, out, jobs)
 
     _bifurcation_figure(omega, out / "fig3a_bifurcation_omega.png",
                         "Poincaré X vs Omega (zeta = 0.02, zero initial conditions)")
@@ -248,10 +283,12 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
                    "shape": list(cfg.impact_shape), "complete": imap.complete},
         "points": points,
         "readings": alt,
+        "closest": closest,
         "seed_tables": {"table2": [asdict(r) for r in TABLE2], "table3": [asdict(r) for r in TABLE3]},
         "timings": timings,
     }
     data["wall_time"] = time.perf_counter() - t_start
+    data["study_time"] = sum(v for k, v in timings.items() if "reading" not in k)
     (out / "study.json").write_text(json.dumps(data, indent=1, default=str))
     write_report(data, out / "REPORT.md")
     print(f"wrote {out / 'REPORT.md'}; total wall time {data['wall_time']:.1f} s")
