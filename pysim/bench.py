@@ -29,7 +29,6 @@ import math
 import multiprocessing as mp
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
@@ -63,11 +62,14 @@ RATIO_TARGETS = (
     ("exact_cs vs solve_ivp", "solve_ivp", "exact_cs", 500.0),
     ("cvode_cs vs fmpy_me", "fmpy_me", "cvode_cs", 20.0),
 )
-SPEEDUP_TARGET = 1.5
+SPEEDUP_TARGET = 1.8
+#: The whole seed study: wall seconds and peak memory (MiB) of its process group.
+STUDY_WALL_TARGET = 60.0
+STUDY_MEMORY_TARGET = 1024.0
 
 #: Parallel sweep workload: frequencies x periods with the exact integrator.
-SWEEP_OMEGAS = tuple(np.linspace(0.7, 1.7, 48))
-SWEEP_PERIODS = 1500
+SWEEP_OMEGAS = tuple(np.linspace(0.7, 1.7, 96))
+SWEEP_PERIODS = 6000
 
 
 # ---------------------------------------------------------------- the methods
@@ -186,6 +188,24 @@ def exact_c_only(omegas, n_periods: int = 20000, repeats: int = REPEATS) -> dict
 
 
 # ------------------------------------------------------------ the seed study
+def _group_rss_kib(pgid: int) -> int:
+    """Resident memory of all processes in a process group (Linux /proc)."""
+    total = 0
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            if int(fields[2]) != pgid:  # field 5 of stat: the process group
+                continue
+            with open(f"/proc/{entry}/status") as f:
+                total += next(int(line.split()[1]) for line in f if line.startswith("VmRSS:"))
+        except (OSError, StopIteration, IndexError, ValueError):
+            continue  # the process ended while we looked
+    return total
+
+
 def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
     with tempfile.TemporaryDirectory(prefix="bench-reproduce-") as tmp:
         cmd = [sys.executable, "-m", "pysim", "reproduce", "--out", tmp]
@@ -193,20 +213,26 @@ def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
             cmd += ["--jobs", str(jobs)]
         if quick:
             cmd.append("--quick")
-        before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
         t0 = time.perf_counter()
-        try:
-            proc = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
-                                  timeout=timeout)
-        except subprocess.TimeoutExpired:
-            return {"command": " ".join(cmd), "status": f"timed out after {timeout:.0f} s"}
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                                start_new_session=True)
+        peak_kib = 0
+        # the study's own process group (parent and workers), sampled while it runs
+        while proc.poll() is None:
+            peak_kib = max(peak_kib, _group_rss_kib(proc.pid))
+            if time.perf_counter() - t0 > timeout:
+                proc.kill()
+                return {"command": " ".join(cmd), "status": f"timed out after {timeout:.0f} s"}
+            time.sleep(0.2)
         wall = time.perf_counter() - t0
-        peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+        stderr = proc.stderr.read()
+        study_json = Path(tmp) / "study.json"
+        timings = json.loads(study_json.read_text()) if study_json.exists() else {}
     result = {"command": " ".join(cmd), "wall_seconds": wall, "returncode": proc.returncode,
-              # the largest single descendant process seen so far (Linux reports KiB)
-              "peak_child_rss_mib": peak_kib / 1024.0,
-              "peak_is_from_this_run": peak_kib > before}
-    result["status"] = "ok" if proc.returncode == 0 else "failed: " + proc.stderr.strip()[-400:]
+              "peak_rss_mib": peak_kib / 1024.0,
+              "seed_studies_seconds": timings.get("study_time"),
+              "timings": timings.get("timings")}
+    result["status"] = "ok" if proc.returncode == 0 else "failed: " + stderr.strip()[-400:]
     return result
 
 
@@ -278,6 +304,12 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
         study = _run_reproduce(None, reproduce == "quick", reproduce_timeout)
         study["mode"] = reproduce
     data["seed_study"] = study
+    if study.get("status") == "ok" and reproduce == "full":
+        targets.append({"target": f"seed study wall <= {STUDY_WALL_TARGET:g} s", "measured": study["wall_seconds"],
+                        "unit": " s", "pass": study["wall_seconds"] <= STUDY_WALL_TARGET})
+        targets.append({"target": f"seed study peak memory < {STUDY_MEMORY_TARGET:g} MiB",
+                        "measured": study["peak_rss_mib"], "unit": " MiB",
+                        "pass": study["peak_rss_mib"] < STUDY_MEMORY_TARGET})
 
     print("parallel sweep on 1 and 2 processes ...", flush=True)
     one, two = parallel_sweep(1), parallel_sweep(2)
@@ -303,8 +335,10 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
     for t in targets:
         print(f"{'PASS' if t['pass'] else 'MISS'}  {t['target']:45} measured {t['measured']:.1f}{t['unit']}")
     if "wall_seconds" in study:
-        print(f"seed study: {study['status']}, wall {study['wall_seconds']:.1f} s, "
-              f"peak child RSS {study['peak_child_rss_mib']:.0f} MiB ({study['command']})")
+        part = study.get("seed_studies_seconds")
+        print(f"seed study: {study['status']}, wall {study['wall_seconds']:.1f} s"
+              + (f" (Tables 2-4 and study points {part:.1f} s, the rest alternative readings)" if part else "")
+              + f", peak RSS of its processes {study['peak_rss_mib']:.0f} MiB ({study['command']})")
     else:
         print(f"seed study: {study['status']}")
     print(f"sweep: 1 process {one:.2f} s, 2 processes {two:.2f} s ({data['machine']['cpus']} CPUs, "
