@@ -142,7 +142,7 @@ static int restart(CvodeSolver *s, double t, char *msg, int len) {
 }
 
 int cvode_advance(CvodeSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
-    const double T = model_period(m), s1 = model_switch_offset(m);
+    const double T = model_period(m);
     double *y = N_VGetArrayPointer(s->y);
     double log_growth = 0.0;
     y[0] = m->X;
@@ -156,11 +156,8 @@ int cvode_advance(CvodeSolver *s, ModelData *m, int64_t n_end, double offset_end
         return 1;
     }
 
-    while (m->period_index < n_end || (m->period_index == n_end && m->offset < offset_end)) {
-        const double o0 = m->offset;
-        m->phase = model_phase_at(m, o0);
-        double o_stop = m->phase == PHASE_DOUBLE ? s1 : T;
-        if (m->period_index == n_end && offset_end < o_stop) o_stop = offset_end;
+    while (model_before(m, n_end, offset_end)) {
+        const double o_stop = model_begin_piece(m, n_end, offset_end), o0 = m->offset;
         s->phase = m->phase;
         s->region = m->contact;
         if (restart(s, o0, msg, len)) return 1;
@@ -192,12 +189,7 @@ int cvode_advance(CvodeSolver *s, ModelData *m, int64_t n_end, double offset_end
         log_growth += log(norm);
         y[2] /= norm;
         y[3] /= norm;
-        if (o_stop >= T) {
-            m->period_index++;
-            m->offset = 0.0;
-        } else {
-            m->offset = o_stop;
-        }
+        model_end_piece(m, o_stop);
     }
     m->phase = model_phase_at(m, m->offset);
     m->X = y[0];

@@ -252,7 +252,7 @@ static double locate_crossing(const LinearPiece *L, const ModelData *m, double o
 }
 
 int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
-    const double T = model_period(m), s1 = model_switch_offset(m), W = m->Omega;
+    const double T = model_period(m), W = m->Omega;
     const double A = m->Fah * W * W, zeta = m->zeta;
     const double min_step = 1e-10 * T;
     State y = {m->X, m->V};
@@ -262,12 +262,10 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
     long long budget = 100000LL + 20000LL * (periods > 0 ? periods : 1);
     Phase cache = {NAN, 0.0, 0.0}; /* NaN never equals a phase */
 
-    while (m->period_index < n_end || (m->period_index == n_end && m->offset < offset_end)) {
+    while (model_before(m, n_end, offset_end)) {
+        const double o_stop = model_begin_piece(m, n_end, offset_end);
+        const StiffnessPhase phase = m->phase;
         double o = m->offset;
-        const StiffnessPhase phase = model_phase_at(m, o);
-        m->phase = phase;
-        double o_stop = phase == PHASE_DOUBLE ? s1 : T;
-        if (m->period_index == n_end && offset_end < o_stop) o_stop = offset_end;
 
         while (o < o_stop) {
             if (--budget < 0) {
@@ -372,12 +370,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                 tv /= norm;
             }
         }
-        if (o_stop >= T) {
-            m->period_index++;
-            m->offset = 0.0;
-        } else {
-            m->offset = o_stop;
-        }
+        model_end_piece(m, o_stop);
     }
     m->phase = model_phase_at(m, m->offset);
     m->X = y.x;

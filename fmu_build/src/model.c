@@ -167,6 +167,25 @@ int model_event_update(ModelData *m) {
     return changed;
 }
 
+int model_before(const ModelData *m, int64_t n_end, double offset_end) {
+    return m->period_index < n_end || (m->period_index == n_end && m->offset < offset_end);
+}
+
+double model_begin_piece(ModelData *m, int64_t n_end, double offset_end) {
+    m->phase = model_phase_at(m, m->offset);
+    const double stop = m->phase == PHASE_DOUBLE ? model_switch_offset(m) : model_period(m);
+    return m->period_index == n_end && offset_end < stop ? offset_end : stop;
+}
+
+void model_end_piece(ModelData *m, double stop) {
+    if (stop >= model_period(m)) {
+        m->period_index++;
+        m->offset = 0.0;
+    } else {
+        m->offset = stop;
+    }
+}
+
 void model_reset_step_diagnostics(ModelData *m) {
     m->x_min = m->X;
     m->x_max = m->X;

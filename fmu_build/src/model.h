@@ -105,6 +105,14 @@ double model_next_switch(const ModelData *m, double offset);
 /* Update discrete states at an event; returns 1 if contact or phase changed. */
 int model_event_update(ModelData *m);
 
+/* Piece scheduling for the Co-Simulation integrators: a piece is the time
+ * between two stiffness switches, clipped to the step's end (n_end, offset_end).
+ * model_before: the model's time is before the end; model_begin_piece sets the
+ * phase and returns the piece's end offset; model_end_piece moves there. */
+int model_before(const ModelData *m, int64_t n_end, double offset_end);
+double model_begin_piece(ModelData *m, int64_t n_end, double offset_end);
+void model_end_piece(ModelData *m, double stop);
+
 void model_reset_step_diagnostics(ModelData *m);
 void model_note_contact_change(ModelData *m, int new_region, double offset);
 
