@@ -70,7 +70,8 @@ def _model_options(p: argparse.ArgumentParser) -> None:
 
 def _run_options(p: argparse.ArgumentParser, transient: int = 1000, sample: int = 256) -> None:
     g = p.add_argument_group("integration")
-    g.add_argument("--solver", choices=("exact", "cvode"), default="exact", help="FMU Co-Simulation integrator")
+    g.add_argument("--solver", choices=("exact", "cvode", "fmpy-me"), default="exact",
+                   help="FMU Co-Simulation integrator, or fmpy's Model Exchange driver as a (slow) cross-check")
     g.add_argument("--rtol", type=_finite, default=1e-10, help="CVODE relative tolerance")
     g.add_argument("--atol", type=_finite, default=1e-12, help="CVODE absolute tolerance")
     g.add_argument("--transient", type=_non_negative_int, default=transient, help="periods discarded")
@@ -114,7 +115,7 @@ def cmd_classify(args) -> int:
     if args.json:
         print(json.dumps(record))
     else:
-        print(f"motion {record['motion']}  period {_fmt(record['period'])}  lle {record['lle']:.4g}  "
+        print(f"motion {record['motion']}  period {_fmt(record['period'])}  lle {_fmt(record['lle'])}  "
               f"impact {record['impact']}  (X in [{record['x_min']:.4f}, {record['x_max']:.4f}])")
         print(f"evidence: {record['reason']}")
         if point.sensitive is not None:
@@ -132,8 +133,8 @@ def cmd_orbit(args) -> int:
     print(f"Poincaré points (X, V) at tau = nT, n = {args.transient + 1}..{args.transient + args.sample}:")
     for x, v in orbit.poincare[-min(len(orbit.poincare), args.show):]:
         print(f"  {x: .12f} {v: .12f}")
-    print(f"X range over the window: [{orbit.x_min:.12f}, {orbit.x_max:.12f}]; LLE {orbit.lle:.5g}; "
-          f"contact changes {orbit.contact_changes}; grazings {orbit.grazings}")
+    print(f"X range over the window: [{orbit.x_min:.12f}, {orbit.x_max:.12f}]; LLE {_fmt(orbit.lle)}; "
+          f"contact changes {_fmt(orbit.contact_changes)}; grazings {_fmt(orbit.grazings)}")
     if args.out:
         path = Path(args.out)
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -168,7 +169,8 @@ def cmd_sweep(args) -> int:
     if rows:
         clouds = [result.clouds[(r["direction"], r["value"])] for r in rows]
         plots.bifurcation(np.array([r["value"] for r in rows]), clouds, [r["label"] for r in rows],
-                          np.array([r["lle"] for r in rows]), args.param, out / f"bifurcation.{args.format}",
+                          np.array([np.nan if r["lle"] is None else r["lle"] for r in rows]), args.param,
+                          out / f"bifurcation.{args.format}",
                           title=f"{args.param} sweep ({args.start_mode} start)")
     counts: dict[str, int] = {}
     for r in rows:

@@ -13,7 +13,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .params import GearParams
-from .session import FmuSession, SolverSettings, get_session
+from .session import ME_SOLVER, FmuSession, SolverSettings, get_session
+
+#: Output samples per period of the Model Exchange cross-check, for its extremes.
+ME_SAMPLES_PER_PERIOD = 64
 
 
 @dataclass(frozen=True)
@@ -56,11 +59,12 @@ class Orbit:
         ``(n_sample, 2)`` points ``(X, V)`` at ``tau = (n_transient + i) T``, ``i = 1..n_sample``.
     x_min, x_max : float
         Exact extremes of ``X`` over the sampled window.
-    lle : float
-        Largest Lyapunov exponent over the sampled window (per unit ``tau``).
-    contact_changes : int
+    lle : float or None
+        Largest Lyapunov exponent over the sampled window (per unit ``tau``);
+        None for the Model Exchange cross-check, which has no tangent outputs.
+    contact_changes : int or None
         Contact changes (crossings of ``X = +-1``) in the sampled window.
-    grazings : int
+    grazings : int or None
         Grazing contacts in the sampled window (exact solver).
     t, x, v : numpy.ndarray or None
         Dense history over the sampled window when requested.
@@ -72,9 +76,9 @@ class Orbit:
     poincare: np.ndarray
     x_min: float
     x_max: float
-    lle: float
-    contact_changes: int
-    grazings: int
+    lle: float | None
+    contact_changes: int | None
+    grazings: int | None
     t: np.ndarray | None = field(default=None, repr=False)
     x: np.ndarray | None = field(default=None, repr=False)
     v: np.ndarray | None = field(default=None, repr=False)
@@ -113,6 +117,8 @@ def integrate_orbit(
     Orbit
     """
     session = session or get_session()
+    if solver.solver == ME_SOLVER:
+        return _integrate_orbit_me(params, x0, v0, orbit, solver, session)
     period = params.period
     session.start(params, x0, v0, solver)
     if orbit.n_transient:
@@ -145,4 +151,33 @@ def integrate_orbit(
         t=t,
         x=xs,
         v=vs,
+    )
+
+
+def _integrate_orbit_me(params: GearParams, x0: float, v0: float, orbit: OrbitSettings, solver: SolverSettings,
+                        session: FmuSession) -> Orbit:
+    """The same orbit through fmpy's Model Exchange driver (a cross-check, slow).
+
+    The FMU's Model Exchange interface has no tangent outputs, so the LLE is
+    None, and the extremes are taken over output samples (``T / 64`` apart, or
+    the dense grid when requested) rather than located exactly.
+    """
+    period = params.period
+    per_period = orbit.dense_per_period or ME_SAMPLES_PER_PERIOD
+    n_total = orbit.n_transient + orbit.n_sample
+    result = session.simulate_me(params, x0, v0, n_total * period, period / per_period, solver.rtol)
+    # fmpy samples at start + i * interval; keep the last n_sample periods
+    first = orbit.n_transient * per_period
+    x, v = np.asarray(result["X"]), np.asarray(result["V"])
+    if len(x) < n_total * per_period + 1:
+        raise RuntimeError(f"fmpy returned {len(x)} samples, expected {n_total * per_period + 1}")
+    window = slice(first, n_total * per_period + 1)
+    points = np.column_stack((x[first + per_period::per_period], v[first + per_period::per_period]))
+    dense = bool(orbit.dense_per_period)
+    return Orbit(
+        params=params, x0=x0, v0=v0, poincare=points[:orbit.n_sample],
+        x_min=float(x[window].min()), x_max=float(x[window].max()),
+        lle=None, contact_changes=None, grazings=None,
+        t=np.asarray(result["time"])[window] if dense else None,
+        x=x[window] if dense else None, v=v[window] if dense else None,
     )

@@ -20,6 +20,7 @@ import fmpy
 import numpy as np
 from fmpy import calloc, free
 from fmpy.fmi2 import (
+    FMU2Model,
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -33,7 +34,11 @@ from .params import GearParams
 #: Where ``make fmu`` puts the FMU; override with the environment variable.
 DEFAULT_FMU = Path(__file__).resolve().parent.parent / "build" / "SpurGearPair.fmu"
 
+#: Co-Simulation integrators of the FMU (the Integer parameter ``solver``).
 SOLVERS = {"cvode": 1, "exact": 2}
+#: Not a Co-Simulation integrator: fmpy's own Model Exchange driver (CVode,
+#: events), slow, available as an independent cross-check.
+ME_SOLVER = "fmpy-me"
 
 #: Outputs read after every step, in this order.
 STEP_OUTPUTS = ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")
@@ -51,9 +56,11 @@ class SolverSettings:
     Attributes
     ----------
     solver : str
-        ``"exact"`` (closed-form piecewise-linear, default) or ``"cvode"``.
+        ``"exact"`` (closed-form piecewise-linear, default), ``"cvode"``, or
+        ``"fmpy-me"`` (Model Exchange through fmpy's CVode, as a cross-check).
     rtol, atol : float
-        CVODE tolerances (ignored by the exact solver).
+        CVODE tolerances (ignored by the exact solver; fmpy's Model Exchange
+        driver takes ``rtol`` only).
     """
 
     solver: str = "exact"
@@ -61,8 +68,9 @@ class SolverSettings:
     atol: float = 1e-12
 
     def __post_init__(self) -> None:
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver = {self.solver!r} is not allowed; choose one of {', '.join(SOLVERS)}")
+        allowed = (*SOLVERS, ME_SOLVER)
+        if self.solver not in allowed:
+            raise ValueError(f"solver = {self.solver!r} is not allowed; choose one of {', '.join(allowed)}")
         for name in ("rtol", "atol"):
             value = getattr(self, name)
             if not (value > 0):
@@ -90,6 +98,7 @@ class FmuSession:
         self.messages: list[str] = []
         self._callbacks = self._make_callbacks()
         self.slave = self._new_slave("pysim")
+        self._me_model: FMU2Model | None = None
         self._initialized = False
         self._time = 0.0
         self._bind_fast_path()
@@ -201,6 +210,34 @@ class FmuSession:
             row += stride
         self._time = t
         return out
+
+    def simulate_me(self, params: GearParams, x0: float, v0: float, stop_time: float, output_interval: float,
+                    rtol: float) -> np.ndarray:
+        """Model Exchange run through ``fmpy.simulate_fmu`` (fmpy's CVode), on one reused instance.
+
+        Returns
+        -------
+        numpy.ndarray
+            Structured array with fields ``time``, ``X``, ``V`` at the output points.
+        """
+        md = self.model_description
+        if self._me_model is None:
+            self._me_model = FMU2Model(guid=md.guid, unzipDirectory=self.unzip_dir,
+                                       modelIdentifier=md.modelExchange.modelIdentifier, instanceName="pysim-me")
+            self._me_model.instantiate(callbacks=self._callbacks, loggingOn=False)
+        else:
+            self._me_model.reset()
+        self.messages.clear()
+        try:
+            return fmpy.simulate_fmu(
+                self.unzip_dir, model_description=md, fmu_instance=self._me_model, fmi_type="ModelExchange",
+                start_values={**params.as_dict(), "X": x0, "V": v0}, stop_time=stop_time,
+                output_interval=output_interval, relative_tolerance=rtol, output=["X", "V"],
+                record_events=False, validate=False)
+        except Exception as exc:
+            # the instance may be in any state now: start the next run on a new one
+            self._me_model = None
+            raise self._fail("fmpy's Model Exchange run failed") from exc
 
     def counters(self) -> tuple[int, ...]:
         """Current :data:`STEP_COUNTERS` values (contact, nContact, nGrazing)."""

@@ -53,3 +53,18 @@ def test_label_from_fmu_equals_label_from_oracle_points():
     assert fmu_label.label == ref_label.label
     assert impact_type(orbit.x_min, orbit.x_max) == impact_type(ref.x_min, ref.x_max)
     assert abs(orbit.x_min - ref.x_min) <= 1e-8 and abs(orbit.x_max - ref.x_max) <= 1e-8
+
+
+def test_model_exchange_cross_check_follows_the_co_simulation_orbit():
+    """pysim's fmpy Model Exchange path against the exact Co-Simulation path, on a stable P2 orbit."""
+    params = GearParams(Omega=0.7)
+    settle = integrate_orbit(params, orbit=OrbitSettings(n_transient=600, n_sample=2))
+    x0, v0 = settle.final_state
+    window = OrbitSettings(n_transient=0, n_sample=10)
+    cs = integrate_orbit(params, x0, v0, window)
+    me = integrate_orbit(params, x0, v0, window, SolverSettings("fmpy-me", rtol=1e-12))
+    assert me.lle is None and me.contact_changes is None
+    np.testing.assert_allclose(me.poincare, cs.poincare, rtol=0, atol=1e-7)
+    # ME extremes come from samples T/64 apart: below the exact ones, by at most the curvature over a sample
+    assert cs.x_min - 1e-7 <= me.x_min <= cs.x_min + 1e-3
+    assert cs.x_max - 1e-3 <= me.x_max <= cs.x_max + 1e-7
