@@ -68,7 +68,7 @@ def _model_options(p: argparse.ArgumentParser) -> None:
                        help=f"default {getattr(DEFAULTS, name)}")
 
 
-def _run_options(p: argparse.ArgumentParser, transient: int = 1000, sample: int = 256) -> None:
+def _run_options(p: argparse.ArgumentParser, transient: int = 1000, sample: int = 512) -> None:
     g = p.add_argument_group("integration")
     g.add_argument("--solver", choices=("exact", "cvode", "fmpy-me"), default="exact",
                    help="FMU Co-Simulation integrator, or fmpy's Model Exchange driver as a (slow) cross-check")

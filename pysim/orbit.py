@@ -34,7 +34,7 @@ class OrbitSettings:
     """
 
     n_transient: int = 1000
-    n_sample: int = 256
+    n_sample: int = 512
     dense_per_period: int = 0
 
     def __post_init__(self) -> None:
