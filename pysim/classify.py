@@ -18,11 +18,16 @@ A label is only given when the evidence supports it; everything else is
 ``'quasi-periodic'``
     No period, ``|LLE| <= lle_tol`` and ``K < k_regular`` (0.2).
 
-Chaos and quasi-periodicity additionally require a stationary window: the
-centroids and RMS sizes of the two halves may differ by at most ``drift_tol``
-(10 %) of the window's RMS size.  A slowly converging transient has an LLE estimate
-close to zero and a small ``K`` (the drift anti-correlates ``D_c`` with the
-lag), so without this check it would pass for quasi-periodic motion.
+Aperiodic labels additionally require a stationary window: the centroids and
+RMS sizes of the two halves may differ by at most ``drift_tol`` (10 %) of the
+window's RMS size for quasi-periodic motion, and ``chaos_drift_tol`` (50 %)
+for chaos.  A slowly converging transient has an LLE estimate close to zero
+and a small ``K`` (the drift anti-correlates ``D_c`` with the lag), so
+without the check it would pass for quasi-periodic motion.  Chaos gets the
+looser bound because its halves differ by sampling alone: over 20 windows of
+512 points within one long chaotic run of the gear model, the drift had a
+median of about 0.1 and a 90th percentile of 0.12-0.38 (Omega = 0.85, 1.22,
+1.5, 1.6), while a slow transient cannot show a clearly positive LLE.
 
 The LLE is per unit dimensionless time of the flow.  ``lle_tol`` (default
 1e-3) must exceed the finite-time error of the caller's LLE estimate (roughly
@@ -241,18 +246,21 @@ def _drift(first: np.ndarray, second: np.ndarray) -> float:
 def _aperiodic(first: np.ndarray, second: np.ndarray, lle: float | None, lle_tol: float,
                thresholds: tuple[float, float, float], seed: int, note: str) -> Classification:
     """Label for a window without a period: needs a stationary window, the LLE and the 0-1 test."""
-    k_chaos, k_regular, drift_tol = thresholds
+    k_chaos, k_regular, drift_tol, chaos_drift_tol = thresholds
     pts = np.vstack((first, second))
     k = zero_one_test(pts[:, 0], seed=seed)
     head = f"no period found; K = {k:.3f}"
     drift = _drift(first, second)
-    if drift > drift_tol:
+    chaotic = lle is not None and lle > lle_tol and k > k_chaos
+    allowed = chaos_drift_tol if chaotic else drift_tol
+    if drift > allowed:
         return _unresolved(f"{head}; the halves' centroid or size differ by {100 * drift:.0f} % of the size "
-                           f"(> {100 * drift_tol:.0f} %): transient or non-stationary motion{note}", lle, k)
+                           f"(> {100 * allowed:.0f} %): transient or non-stationary motion{note}", lle, k)
     if lle is None:
         return _unresolved(f"{head}; LLE not supplied, so chaos or quasi-periodicity cannot be declared{note}", None, k)
-    if lle > lle_tol and k > k_chaos:
-        return Classification("chaos", None, lle, k, f"{head} > {k_chaos}; LLE = {lle:.3g} > {lle_tol:g}{note}")
+    if chaotic:
+        return Classification("chaos", None, lle, k, f"{head} > {k_chaos}; LLE = {lle:.3g} > {lle_tol:g}; "
+                                                     f"halves differ by {100 * drift:.0f} %{note}")
     if abs(lle) <= lle_tol and k < k_regular:
         return Classification("quasi-periodic", None, lle, k, f"{head} < {k_regular}; |LLE| = {abs(lle):.3g} <= {lle_tol:g}{note}")
     if lle < -lle_tol:
@@ -264,7 +272,8 @@ def _aperiodic(first: np.ndarray, second: np.ndarray, lle: float | None, lle_tol
 
 def classify(points: np.ndarray, lle: float | None, *, rel_tol: float = 1e-6, max_period: int = 64,
              lle_tol: float = 1e-3, seed: int = 0, scale: float | None = None, k_chaos: float = 0.8,
-             k_regular: float = 0.2, drift_tol: float = 0.1, min_repeats: int = 2) -> Classification:
+             k_regular: float = 0.2, drift_tol: float = 0.1, chaos_drift_tol: float = 0.5,
+             min_repeats: int = 2) -> Classification:
     """Classify the motion behind a Poincaré sequence (see the module docstring).
 
     Parameters
@@ -285,9 +294,10 @@ def classify(points: np.ndarray, lle: float | None, *, rel_tol: float = 1e-6, ma
         Seed of the 0-1 test.
     k_chaos, k_regular : float
         0-1 test thresholds for chaos and for regular motion.
-    drift_tol : float
+    drift_tol, chaos_drift_tol : float
         Largest relative change of centroid or RMS size between the halves
-        for which an aperiodic window counts as stationary.
+        for which an aperiodic window counts as stationary (quasi-periodic,
+        chaotic).
     min_repeats : int
         Repetitions of a period each half must contain for it to be tested.
 
@@ -314,7 +324,7 @@ def classify(points: np.ndarray, lle: float | None, *, rel_tol: float = 1e-6, ma
     if p1 != p2:
         return _unresolved(f"halves disagree (first: {_describe(p1)}, second: {_describe(p2)}): "
                            f"transient not died out or tolerance too tight{note}", lle)
-    return _aperiodic(first, second, lle, lle_tol, (k_chaos, k_regular, drift_tol), seed, note)
+    return _aperiodic(first, second, lle, lle_tol, (k_chaos, k_regular, drift_tol, chaos_drift_tol), seed, note)
 
 
 def _describe(period: int | None) -> str:

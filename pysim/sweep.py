@@ -68,7 +68,8 @@ def sweep_values(start: float, stop: float, points: int) -> np.ndarray:
         raise ParameterError(f"range {start!r} .. {stop!r} is not finite")
     if points > 1 and not stop > start:
         raise ParameterError(f"range {start!r} .. {stop!r} is empty or reversed: need stop > start")
-    return np.linspace(start, stop, points) if points > 1 else np.array([float(start)])
+    # rounded so that 0.81 is printed and stored as 0.81, not 0.8099999999999999
+    return np.round(np.linspace(start, stop, points), 12) if points > 1 else np.array([float(start)])
 
 
 def _point(base: GearParams, param: str, value: float, x0: float, v0: float, orbit: OrbitSettings,

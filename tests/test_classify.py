@@ -158,3 +158,31 @@ def test_zero_one_test_of_constant_is_zero() -> None:
 def test_zero_one_test_rejects_short_input() -> None:
     with pytest.raises(ValueError):
         zero_one_test(np.arange(10.0))
+
+
+def _stretched_second_half(pts: np.ndarray, factor: float) -> np.ndarray:
+    """Scale the second half about the window's centroid: a size change between halves."""
+    out = pts.copy()
+    centre = pts.mean(axis=0)
+    half = len(pts) // 2
+    out[half:] = centre + factor * (pts[half:] - centre)
+    return out
+
+
+def test_chaos_tolerates_sampling_drift_between_halves() -> None:
+    # halves of a genuinely chaotic window differ by ~10-40 % by sampling alone
+    pts = _stretched_second_half(_logistic_points(), 1.3)
+    assert classify(pts, lle=np.log(2.0)).label == "chaos"
+
+
+def test_large_drift_is_unresolved_even_with_chaotic_evidence() -> None:
+    pts = _stretched_second_half(_logistic_points(), 3.0)
+    result = classify(pts, lle=np.log(2.0))
+    assert result.label == "unresolved"
+    assert "differ by" in result.reason
+
+
+def test_quasi_periodic_keeps_the_strict_drift_bound() -> None:
+    pts = _stretched_second_half(_rotation_points(), 1.3)
+    result = classify(pts, lle=0.0)
+    assert result.label == "unresolved", result.reason
