@@ -305,8 +305,14 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
         study["mode"] = reproduce
     data["seed_study"] = study
     if study.get("status") == "ok" and reproduce == "full":
-        targets.append({"target": f"seed study wall <= {STUDY_WALL_TARGET:g} s", "measured": study["wall_seconds"],
-                        "unit": " s", "pass": study["wall_seconds"] <= STUDY_WALL_TARGET})
+        # the target is the seed's studies (Tables 2-4 with LLEs, probes, bisection, study points); the
+        # reproduce run also investigates alternative readings and draws figures, reported beside it
+        part = study["seed_studies_seconds"]
+        targets.append({"target": f"seed studies (Tables 2-4) wall <= {STUDY_WALL_TARGET:g} s", "measured": part,
+                        "unit": " s", "pass": part <= STUDY_WALL_TARGET})
+        targets.append({"target": f"whole `pysim reproduce` wall <= {STUDY_WALL_TARGET:g} s",
+                        "measured": study["wall_seconds"], "unit": " s",
+                        "pass": study["wall_seconds"] <= STUDY_WALL_TARGET})
         targets.append({"target": f"seed study peak memory < {STUDY_MEMORY_TARGET:g} MiB",
                         "measured": study["peak_rss_mib"], "unit": " MiB",
                         "pass": study["peak_rss_mib"] < STUDY_MEMORY_TARGET})
@@ -337,7 +343,8 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
     if "wall_seconds" in study:
         part = study.get("seed_studies_seconds")
         print(f"seed study: {study['status']}, wall {study['wall_seconds']:.1f} s"
-              + (f" (Tables 2-4 and study points {part:.1f} s, the rest alternative readings)" if part else "")
+              + (f" (Tables 2-4 and study points {part:.1f} s; the rest alternative readings, figures, start-up)"
+                 if part else "")
               + f", peak RSS of its processes {study['peak_rss_mib']:.0f} MiB ({study['command']})")
     else:
         print(f"seed study: {study['status']}")

@@ -56,11 +56,15 @@ def bifurcation(values: np.ndarray, clouds: list[np.ndarray], labels: list[str],
     """
     fig, (ax, ax_lle) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     order = np.argsort(values)
-    seen = set()
+    by_label: dict[str, tuple[list, list]] = {}
     for idx in order:
-        pts, lab = clouds[idx], labels[idx]
-        seen.add(lab)
-        ax.plot(np.full(len(pts), values[idx]), pts[:, 0], ".", color=_colour(lab), ms=0.8, mew=0)
+        xs, ys = by_label.setdefault(labels[idx], ([], []))
+        xs.append(np.full(len(clouds[idx]), values[idx]))
+        ys.append(clouds[idx][:, 0])
+    # one artist per label rather than one per parameter value
+    for lab, (xs, ys) in by_label.items():
+        ax.plot(np.concatenate(xs), np.concatenate(ys), ".", color=_colour(lab), ms=0.8, mew=0)
+    seen = set(by_label)
     handles = [plt.Line2D([], [], ls="", marker="s", color=_colour(lab), label=lab) for lab in sorted(seen)]
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="label")
     ax.set_ylabel("Poincaré $X$ at $\\tau = nT$ (dimensionless)")

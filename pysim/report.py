@@ -207,7 +207,7 @@ def build_report(data: dict) -> str:
         f"Wall time: {data['wall_time']:.1f} s on {data['jobs']} worker processes, of which "
         f"{data.get('study_time', data['wall_time']):.1f} s for the seed's studies (Tables 2-4 with LLEs, "
         "sensitivity probes and boundary bisection, and the study points) and the rest for the alternative "
-        "readings "
+        "readings and the figures "
         "(" + ", ".join(f"{k}: {v:.1f} s" for k, v in data["timings"].items()) + ").",
         "",
         "## Summary",

@@ -252,6 +252,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     alt = timed("alternative readings", _reading_sweeps, cfg, jobs)
     closest = timed("closest reading at full resolution", _closest_reading, cfg, alt, out, jobs)
 
+    t_figures = time.perf_counter()
     _bifurcation_figure(omega, out / "fig3a_bifurcation_omega.png",
                         "Poincaré X vs Omega (zeta = 0.02, zero initial conditions)")
     _bifurcation_figure(zeta, out / "fig3b_bifurcation_zeta.png",
@@ -269,6 +270,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     plots.attractor_map(imap.x0, imap.v0, imap.attractor, names, out / "fig7_attractors.png",
                         "attractor reached from each initial condition")
 
+    timings["figures"] = time.perf_counter() - t_figures
     for sweep in (omega, zeta):
         sweep.pop("clouds")
     for p in points:
@@ -288,7 +290,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
         "timings": timings,
     }
     data["wall_time"] = time.perf_counter() - t_start
-    data["study_time"] = sum(v for k, v in timings.items() if "reading" not in k)
+    data["study_time"] = sum(v for k, v in timings.items() if "reading" not in k and k != "figures")
     (out / "study.json").write_text(json.dumps(data, indent=1, default=str))
     write_report(data, out / "REPORT.md")
     print(f"wrote {out / 'REPORT.md'}; total wall time {data['wall_time']:.1f} s")
