@@ -99,7 +99,6 @@ class FmuSession:
         self._callbacks = self._make_callbacks()
         self.slave = self._new_slave("pysim")
         self._me_model: FMU2Model | None = None
-        self._initialized = False
         self._time = 0.0
         self._bind_fast_path()
 
@@ -132,8 +131,8 @@ class FmuSession:
         # cheaper to call than fmpy's checked wrappers, and fmi2GetReal can
         # write straight into a numpy row.
         dll = self.slave.dll
-        self._do_step = _DO_STEP((("fmi2DoStep"), dll))
-        self._get_real = _GET_REAL((("fmi2GetReal"), dll))
+        self._do_step = _DO_STEP(("fmi2DoStep", dll))
+        self._get_real = _GET_REAL(("fmi2GetReal", dll))
         self._component = self.slave.component
         n_real, n_int = len(STEP_OUTPUTS), len(STEP_COUNTERS)
         self._real_vrs = (ctypes.c_uint * n_real)(*(self.vr[n] for n in STEP_OUTPUTS))
@@ -145,7 +144,6 @@ class FmuSession:
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
         message = self.messages[-1] if self.messages else "no message"
-        self._initialized = False
         return FmuError(f"{what}: {message}")
 
     def start(
@@ -163,6 +161,9 @@ class FmuSession:
         FmuError
             When the FMU refuses a value (the message names it and its range).
         """
+        if settings.solver not in SOLVERS:
+            raise ValueError(f"start() runs the Co-Simulation instance; solver {settings.solver!r} is not one of "
+                             f"its integrators ({', '.join(SOLVERS)}); use simulate_me for Model Exchange")
         slave = self.slave
         self.messages.clear()
         try:
@@ -176,7 +177,6 @@ class FmuSession:
             slave.exitInitializationMode()
         except Exception as exc:  # fmpy raises a bare exception type per status
             raise self._fail("the FMU refused the run set-up") from exc
-        self._initialized = True
         self._time = start_time
 
     def step(self, h: float) -> tuple[float, ...]:
