@@ -184,7 +184,7 @@ def cmd_sweep(args) -> int:
 
 def cmd_impact_map(args) -> int:
     from . import plots
-    from .impact import impact_map
+    from .impactmap import impact_map
     from .orbit import OrbitSettings
 
     params = _params(args)

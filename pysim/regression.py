@@ -10,7 +10,7 @@
 * the Poincaré cycle (as a set) at a few robustly periodic check points;
 * the impact-type and motion-label percentages on a 40 x 40 grid of initial
   conditions (``Omega = 0.7``, ``zeta = 0.02``, ``X0`` in [-2, 2], ``V0`` in
-  [-2, 1], :func:`pysim.impact.impact_map` defaults)
+  [-2, 1], :func:`pysim.impactmap.impact_map` defaults)
 
 and compares them with ``tests/golden/regression.json`` within
 :data:`TOLERANCES`. The golden file is data computed by this code when it was
@@ -121,7 +121,7 @@ def _check_point(param: str, value: float) -> dict:
 
 def compute_current(jobs: int | None = None, progress: bool | None = None) -> dict:
     """Recompute the regression subset (deterministic; ~10-20 s on 2 cores)."""
-    from .impact import impact_map
+    from .impactmap import impact_map
     from .parallel import imap_points
 
     if progress is None:

@@ -18,7 +18,7 @@ import numpy as np
 
 from . import plots
 from .analysis import analyse_point
-from .impact import impact_map
+from .impactmap import impact_map
 from .orbit import OrbitSettings, integrate_orbit
 from .parallel import default_jobs, imap_points
 from .params import GearParams

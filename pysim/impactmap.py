@@ -1,0 +1,117 @@
+"""Impact-state maps: impact type and attractor for a grid of initial conditions.
+
+Each initial condition is run, classified and typed (:mod:`pysim.impact`);
+the orbits are grouped into attractors, so coexisting attractors show as
+basins. Points stream back from the worker processes; an interrupted map
+keeps the cells already computed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .analysis import PointResult, analyse_point, same_attractor
+from .impact import IMPACT_TYPES, impact_type
+from .orbit import OrbitSettings
+from .parallel import imap_points
+from .params import GearParams
+from .session import SolverSettings
+
+
+@dataclass
+class ImpactMap:
+    """Impact types and attractors over a grid of initial conditions.
+
+    Attributes
+    ----------
+    x0, v0 : numpy.ndarray
+        Grid axes (initial X and V).
+    impact : numpy.ndarray of str
+        ``(len(v0), len(x0))`` impact types; empty string where not computed.
+    attractor : numpy.ndarray of int
+        Attractor index per initial condition (-1 where not computed).
+    attractors : list of dict
+        Per attractor: label, period, a representative Poincaré cycle, count.
+    complete : bool
+        False if interrupted.
+    """
+
+    x0: np.ndarray
+    v0: np.ndarray
+    impact: np.ndarray
+    attractor: np.ndarray
+    labels: np.ndarray
+    attractors: list = field(default_factory=list)
+    complete: bool = True
+
+    def percentages(self) -> dict[str, float]:
+        """Percentage of computed initial conditions per impact type."""
+        done = self.impact != ""
+        n = int(done.sum())
+        return {t: (100.0 * float((self.impact == t).sum()) / n if n else 0.0) for t in IMPACT_TYPES}
+
+
+def _grid_point(params: GearParams, x0: float, v0: float, orbit: OrbitSettings, solver: SolverSettings) -> PointResult:
+    return analyse_point(params, x0, v0, orbit, solver)
+
+
+def impact_map(params: GearParams, x_range: tuple[float, float] = (-2.0, 2.0),
+               v_range: tuple[float, float] = (-2.0, 1.0), shape: tuple[int, int] = (100, 100),
+               orbit: OrbitSettings | None = None, solver: SolverSettings | None = None, jobs: int | None = None,
+               progress: bool = True) -> ImpactMap:
+    """Impact type and attractor for each initial condition on a grid.
+
+    Parameters
+    ----------
+    params : GearParams
+    x_range, v_range : tuple of float
+        Initial X and V ranges (inclusive).
+    shape : tuple of int
+        Grid points ``(n_x, n_v)``.
+    orbit : OrbitSettings, optional
+    solver : SolverSettings, optional
+    jobs : int, optional
+        Worker processes (default: all local cores).
+    """
+    orbit = orbit or OrbitSettings(n_transient=500, n_sample=128)
+    solver = solver or SolverSettings()
+    nx, nv = shape
+    if not (isinstance(nx, int) and isinstance(nv, int) and nx >= 1 and nv >= 1):
+        raise ValueError(f"grid shape {shape!r} is not allowed: two whole numbers >= 1")
+    for name, (lo, hi) in (("X", x_range), ("V", v_range)):
+        if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo):
+            raise ValueError(f"initial {name} range {lo!r} .. {hi!r} is empty or reversed: need a finite lo < hi")
+    xs, vs = np.linspace(*x_range, nx), np.linspace(*v_range, nv)
+    cells = [(j, i) for j in range(nv) for i in range(nx)]
+    result = ImpactMap(xs, vs, np.full((nv, nx), "", dtype="<U10"), np.full((nv, nx), -1), np.full((nv, nx), "", dtype="<U16"))
+    representatives = []
+    args = [(params, float(xs[i]), float(vs[j]), orbit, solver) for j, i in cells]
+    try:
+        for index, point in imap_points(_grid_point, args, jobs=jobs, desc="impact map", progress=progress):
+            j, i = cells[index]
+            result.impact[j, i] = point.impact
+            result.labels[j, i] = point.label
+            for k, (rep, rep_motion) in enumerate(representatives):
+                if same_attractor(rep, point.orbit, rep_motion, point.motion):
+                    break
+            else:
+                k = len(representatives)
+                representatives.append((point.orbit, point.motion))
+            result.attractor[j, i] = k
+    except KeyboardInterrupt:
+        result.complete = False
+    for k, (rep, motion) in enumerate(representatives):
+        n = motion.period or 1
+        result.attractors.append({
+            "index": k,
+            "label": motion.label,
+            "period": motion.period,
+            "impact": impact_type(rep.x_min, rep.x_max),
+            "x_min": rep.x_min,
+            "x_max": rep.x_max,
+            "cycle": rep.poincare[-n:].tolist() if motion.period else None,
+            "count": int((result.attractor == k).sum()),
+        })
+    return result
