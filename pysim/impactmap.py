@@ -32,6 +32,8 @@ class ImpactMap:
         ``(len(v0), len(x0))`` impact types; empty string where not computed.
     attractor : numpy.ndarray of int
         Attractor index per initial condition (-1 where not computed).
+    labels : numpy.ndarray of str
+        Motion label per initial condition.
     attractors : list of dict
         Per attractor: label, period, a representative Poincaré cycle, count.
     complete : bool
