@@ -109,7 +109,7 @@ def _points(data: dict) -> list[str]:
         motion, accepted = claims.get((p["param"], p["value"]), ("?", ()))
         e, c = p["exact"], p["cvode"]
         k01 = "" if e["k01"] is None else f", K {e['k01']:.2f}"
-        solver_note = "" if e["label"] == c["label"] else " (solvers disagree: integration error decides the attractor)"
+        solver_note = "" if e["label"] == c["label"] else " (differs from the exact solver's label)"
         sens = "same attractor" if e["sensitive"] is False else f"DIFFERENT: {e['probe_label']}"
         verdict = "agrees" if e["label"] in accepted else "differs"
         lines.append(f"| {p['param']} = {p['value']:g} | {motion} | {e['label']} (LLE {e['lle']:.3g}{k01}, {e['impact']}) |"
@@ -117,7 +117,7 @@ def _points(data: dict) -> list[str]:
     return lines
 
 
-def _impact(data: dict) -> list[str]:
+def _impact(data: dict, basins: str | None = "fig7_attractors.png") -> list[str]:
     imp = data["impact"]
     pct = imp["percentages"]
     names = {"III": "Double-sided (Type III)", "II": "Single-sided (Type II)", "I": "No impact (Type I)"}
@@ -128,7 +128,8 @@ def _impact(data: dict) -> list[str]:
         lines.append(f"| {names[key]} | ~{TABLE4[key]:.0f}% | {pct[key]:.1f}% | {diff:+.1f} pp | **{verdict}** |")
     if pct.get("no-contact"):
         lines.append(f"| never in drive-side contact | (not a seed category) | {pct['no-contact']:.1f}% | | |")
-    lines += ["", "Attractors reached from the grid (basins in `fig7_attractors.png`):", "",
+    where = f" (basins in `{basins}`)" if basins else ""
+    lines += ["", f"Attractors reached from the grid{where}:", "",
               "| attractor | motion | impact type | X range | share of initial conditions |", "|---|---|---|---|---|"]
     total = sum(a["count"] for a in imp["attractors"]) or 1
     for a in imp["attractors"]:
@@ -159,7 +160,7 @@ def _closest(data: dict) -> list[str]:
         "",
         f"Impact states under this reading ({c['impact']['shape'][0]}x{c['impact']['shape'][1]} grid):",
         "",
-        *_impact({"impact": c["impact"]}),
+        *_impact({"impact": c["impact"]}, basins=None),
         "",
         "Figures: `closest_reading/bifurcation_omega.png`, `closest_reading/bifurcation_zeta.png`.",
     ]
