@@ -27,7 +27,6 @@ apt:
 
 $(STAMP): requirements.txt pyproject.toml | apt
 	python3 -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
 	$(PY) -m pip install -q -r requirements.txt
 	$(PY) -m pip install -q --no-deps -e .
 	touch $@
