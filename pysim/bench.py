@@ -188,8 +188,13 @@ def exact_c_only(omegas, n_periods: int = 20000, repeats: int = REPEATS) -> dict
 
 
 # ------------------------------------------------------------ the seed study
-def _group_rss_kib(pgid: int) -> int:
-    """Resident memory of all processes in a process group (Linux /proc)."""
+def _group_pss_kib(pgid: int) -> int:
+    """Memory of all processes in a process group (Linux /proc).
+
+    Proportional set size (Pss: shared pages split between the processes
+    sharing them), so forked workers' copy-on-write pages are not counted
+    once per worker as a sum of VmRSS would.
+    """
     total = 0
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
@@ -199,8 +204,8 @@ def _group_rss_kib(pgid: int) -> int:
                 fields = f.read().rsplit(")", 1)[1].split()
             if int(fields[2]) != pgid:  # field 5 of stat: the process group
                 continue
-            with open(f"/proc/{entry}/status") as f:
-                total += next(int(line.split()[1]) for line in f if line.startswith("VmRSS:"))
+            with open(f"/proc/{entry}/smaps_rollup") as f:
+                total += next(int(line.split()[1]) for line in f if line.startswith("Pss:"))
         except (OSError, StopIteration, IndexError, ValueError):
             continue  # the process ended while we looked
     return total
@@ -219,7 +224,7 @@ def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
         peak_kib = 0
         # the study's own process group (parent and workers), sampled while it runs
         while proc.poll() is None:
-            peak_kib = max(peak_kib, _group_rss_kib(proc.pid))
+            peak_kib = max(peak_kib, _group_pss_kib(proc.pid))
             if time.perf_counter() - t0 > timeout:
                 proc.kill()
                 return {"command": " ".join(cmd), "status": f"timed out after {timeout:.0f} s"}
@@ -229,7 +234,7 @@ def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
         study_json = Path(tmp) / "study.json"
         timings = json.loads(study_json.read_text()) if study_json.exists() else {}
     result = {"command": " ".join(cmd), "wall_seconds": wall, "returncode": proc.returncode,
-              "peak_rss_mib": peak_kib / 1024.0,
+              "peak_pss_mib": peak_kib / 1024.0,
               "seed_studies_seconds": timings.get("study_time"),
               "timings": timings.get("timings")}
     result["status"] = "ok" if proc.returncode == 0 else "failed: " + stderr.strip()[-400:]
@@ -314,8 +319,8 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
                         "measured": study["wall_seconds"], "unit": " s",
                         "pass": study["wall_seconds"] <= STUDY_WALL_TARGET})
         targets.append({"target": f"seed study peak memory < {STUDY_MEMORY_TARGET:g} MiB",
-                        "measured": study["peak_rss_mib"], "unit": " MiB",
-                        "pass": study["peak_rss_mib"] < STUDY_MEMORY_TARGET})
+                        "measured": study["peak_pss_mib"], "unit": " MiB",
+                        "pass": study["peak_pss_mib"] < STUDY_MEMORY_TARGET})
 
     print("parallel sweep on 1 and 2 processes ...", flush=True)
     one, two = parallel_sweep(1), parallel_sweep(2)
@@ -345,7 +350,7 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
         print(f"seed study: {study['status']}, wall {study['wall_seconds']:.1f} s"
               + (f" (Tables 2-4 and study points {part:.1f} s; the rest alternative readings, figures, start-up)"
                  if part else "")
-              + f", peak RSS of its processes {study['peak_rss_mib']:.0f} MiB ({study['command']})")
+              + f", peak memory (Pss) of its processes {study['peak_pss_mib']:.0f} MiB ({study['command']})")
     else:
         print(f"seed study: {study['status']}")
     print(f"sweep: 1 process {one:.2f} s, 2 processes {two:.2f} s ({data['machine']['cpus']} CPUs, "
