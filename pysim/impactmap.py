@@ -88,22 +88,28 @@ def impact_map(params: GearParams, x_range: tuple[float, float] = (-2.0, 2.0),
     xs, vs = np.linspace(*x_range, nx), np.linspace(*v_range, nv)
     cells = [(j, i) for j in range(nv) for i in range(nx)]
     result = ImpactMap(xs, vs, np.full((nv, nx), "", dtype="<U10"), np.full((nv, nx), -1), np.full((nv, nx), "", dtype="<U16"))
-    representatives = []
+    finished: dict[int, PointResult] = {}
     args = [(params, float(xs[i]), float(vs[j]), orbit, solver) for j, i in cells]
     try:
         for index, point in imap_points(_grid_point, args, jobs=jobs, desc="impact map", progress=progress):
             j, i = cells[index]
             result.impact[j, i] = point.impact
             result.labels[j, i] = point.label
-            for k, (rep, rep_motion) in enumerate(representatives):
-                if same_attractor(rep, point.orbit, rep_motion, point.motion):
-                    break
-            else:
-                k = len(representatives)
-                representatives.append((point.orbit, point.motion))
-            result.attractor[j, i] = k
+            finished[index] = point
     except KeyboardInterrupt:
         result.complete = False
+    # grouped in grid order, not completion order, so that attractor numbers
+    # (and the basin figure's colours) are the same on every run
+    representatives: list = []
+    for index in sorted(finished):
+        point = finished[index]
+        for k, (rep, rep_motion) in enumerate(representatives):
+            if same_attractor(rep, point.orbit, rep_motion, point.motion):
+                break
+        else:
+            k = len(representatives)
+            representatives.append((point.orbit, point.motion))
+        result.attractor[cells[index]] = k
     for k, (rep, motion) in enumerate(representatives):
         n = motion.period or 1
         result.attractors.append({

@@ -96,10 +96,14 @@ def _row(param: str, value: float, direction: str, result: PointResult) -> dict:
 
 
 class _Writer:
-    """Appends rows to a CSV as they arrive."""
+    """Appends rows to a CSV as they arrive; at the end rewrites it in parameter order.
+
+    Streaming keeps the finished points of an interrupted run; the final
+    rewrite makes the file the same on every run whatever the completion order.
+    """
 
     def __init__(self, path: Path | None) -> None:
-        self.file = None
+        self.path, self.file = path, None
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             self.file = open(path, "w", newline="")
@@ -111,9 +115,16 @@ class _Writer:
             self.csv.writerow(row)
             self.file.flush()
 
-    def close(self) -> None:
-        if self.file:
-            self.file.close()
+    def close(self, rows: list[dict]) -> None:
+        if not self.file:
+            return
+        self.file.close()
+        partial = self.path.with_suffix(".sorting")
+        with open(partial, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+            writer.writeheader()
+            writer.writerows(rows)
+        partial.replace(self.path)
 
 
 def run_sweep(
@@ -189,7 +200,7 @@ def run_sweep(
     except KeyboardInterrupt:
         result.complete = False
     finally:
-        writer.close()
+        writer.close(result.sorted_rows())
     return result
 
 

@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pysim.sweep import load_clouds
@@ -123,3 +124,25 @@ def test_interrupted_sweep_keeps_its_rows(tmp_path):
     assert rows_after[:len(rows_before)] == rows_before
     assert len(rows_after) < 3001
     assert "INTERRUPTED" in stdout
+
+
+def test_impact_map_and_sweep_outputs_do_not_depend_on_completion_order(tmp_path):
+    """Two parallel runs give identical attractor numbering and identical CSV files."""
+    from pysim.impactmap import impact_map
+    from pysim.orbit import OrbitSettings
+    from pysim.params import GearParams
+
+    maps = [impact_map(GearParams(), shape=(6, 5), orbit=OrbitSettings(200, 64), jobs=2, progress=False)
+            for _ in range(2)]
+    assert np.array_equal(maps[0].attractor, maps[1].attractor)
+    assert [a["label"] for a in maps[0].attractors] == [a["label"] for a in maps[1].attractors]
+    texts = []
+    for attempt in range(2):
+        out = tmp_path / f"run{attempt}"
+        proc = run("sweep", "--param", "Omega", "--start", "0.8", "--stop", "1.2", "--points", "9", "--transient",
+                   "100", "--sample", "64", "--jobs", "2", "--out", out)
+        assert proc.returncode == 0, proc.stderr
+        texts.append((out / "sweep.csv").read_text())
+    assert texts[0] == texts[1]
+    values = [float(line.split(",")[1]) for line in texts[0].splitlines()[1:]]
+    assert values == sorted(values)
