@@ -146,9 +146,9 @@ def _closest(data: dict) -> list[str]:
     change = ", ".join(f"{k} = {v:.6g}" for k, v in c["change"].items()) or "no parameter change"
     lines = [
         f"Mean share of agreeing grid points over the rows of Tables 2 and 3, per reading: {scores}. "
-        f"The closest is **{c['name']}** ({c['text']}; {change}). It is rerun here at the study's full "
+        f"The closest is **{c['name']}** ({c['text']}; {change}). It is rerun here at the study's "
         "resolution (without the sensitivity probe). This is an investigation of why the literal model differs, "
-        "not a tuned result: the literal model above stays the headline.",
+        "not a tuned result: the literal model above stays the headline." + (f" {c['meaning']}" if c.get("meaning") else ""),
         "",
         *_table(TABLE2, c["omega"]["rows"], "Omega"),
         "",
@@ -257,7 +257,7 @@ def build_report(data: dict) -> str:
         "",
         *_readings(data),
         "",
-        "## The closest reading at full resolution",
+        "## The closest reading at the study's resolution",
         "",
         *_closest(data),
         "",

@@ -168,7 +168,10 @@ def readings(cfg: StudyConfig) -> list[dict]:
         {"name": "mean-normalised stiffness", "text": f"k divided by its mean {mean_k:.4f}, so <k> = 1",
          "change": {"a": (1 + a) / mean_k - 1, "b": 1 - (1 - b) / mean_k}},
         {"name": "duty cycle swapped", "text": "double-tooth contact on (2 - eps) of the period (eps -> 3 - eps)",
-         "change": {"eps": 3 - eps}},
+         "change": {"eps": 3 - eps},
+         "meaning": f"With a contact ratio of {eps:g}, two tooth pairs share the load for {eps - 1:.2f} of each mesh "
+                    f"period; this reading has them share it for {2 - eps:.2f}, i.e. the seed's piecewise "
+                    "stiffness with the durations of its two levels exchanged (1 + a for the short part)."},
         {"name": "continuation", "text": "each point starts from the previous point's final state (forward)",
          "change": {}, "start": "continuation"},
         {"name": "longer transient", "text": f"{longer.n_transient} transient periods instead of "
@@ -181,7 +184,8 @@ def _reading_sweeps(cfg: StudyConfig, jobs: int | None) -> list[dict]:
     for reading in readings(cfg):
         orbit = reading.get("orbit", cfg.orbit)
         start = reading.get("start", "zero")
-        entry = {"name": reading["name"], "text": reading["text"], "change": reading["change"]}
+        entry = {"name": reading["name"], "text": reading["text"], "change": reading["change"],
+                 "meaning": reading.get("meaning", "")}
         for tag, param, values, base in (
             ("omega", "Omega", grid(0.7, 1.7, cfg.reading_omega_step), GearParams(zeta=0.02, **reading["change"])),
             ("zeta", "zeta", grid(0.0, 0.025, cfg.reading_zeta_step), GearParams(Omega=0.7, **reading["change"])),
@@ -221,7 +225,8 @@ def _closest_reading(cfg: StudyConfig, alt: list[dict], out: Path, jobs: int | N
     _bifurcation_figure(zeta, folder / "bifurcation_zeta.png", f"reading '{best['name']}': Poincaré X vs zeta")
     for sweep in (omega, zeta):
         sweep.pop("clouds")
-    return {"name": best["name"], "text": best["text"], "change": change, "score": score,
+    return {"name": best["name"], "text": best["text"], "meaning": best.get("meaning", ""), "change": change,
+            "score": score,
             "scores": {r["name"]: reading_score(r) for r in alt}, "omega": omega, "zeta": zeta,
             "impact": {"percentages": imap.percentages(), "attractors": imap.attractors, "shape": list(shape)}}
 
