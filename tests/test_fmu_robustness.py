@@ -401,3 +401,29 @@ def test_long_step_loop_does_not_grow_memory(slaves, solver, n_steps, periods_pe
     if heap0 is not None:
         assert heap1 - heap0 < 16 * 1024
     assert np.all(np.isfinite(s.state()))
+
+
+@pytest.mark.parametrize("solver", [SOLVER_EXACT, SOLVER_CVODE])
+def test_instances_in_one_process_are_independent(slaves, solver):
+    """Interleaved steps of differently parameterised instances give what each gives alone."""
+    params = [GearParams(Omega=0.8), GearParams(Omega=1.3, zeta=0.03), GearParams(Omega=1.6, Fm=0.2)]
+
+    def run_alone(p):
+        s = slaves("CS", name=f"alone{p.Omega}").initialize(p, solver=solver)
+        out = []
+        for _ in range(15):
+            s.step(s.period)
+            out.append(s.state())
+        return np.array(out)
+
+    alone = [run_alone(p) for p in params]
+    together = [slaves("CS", name=f"together{k}").initialize(p, solver=solver) for k, p in enumerate(params)]
+    me = slaves("ME", name="bystander").initialize(GearParams(Omega=1.0))  # a Model Exchange instance alongside
+    records = [[] for _ in params]
+    for _ in range(15):
+        for s, rec in zip(together, records):
+            s.step(s.period)
+            rec.append(s.state())
+        me.fmu.setTime(0.5)
+    for rec, ref in zip(records, alone):
+        assert np.array_equal(np.array(rec), ref)
