@@ -110,12 +110,14 @@ def analyse_point(
     seed : int
         Seed of the 0-1 test.
     """
-    result = integrate_orbit(params, x0, v0, orbit, solver)
-    motion = classify(result.poincare, result.lle, seed=seed, scale=result.x_max - result.x_min)
+    def run(x_start: float) -> tuple[Orbit, Classification]:
+        o = integrate_orbit(params, x_start, v0, orbit, solver)
+        return o, classify(o.poincare, o.lle, seed=seed, scale=o.x_max - o.x_min)
+
+    result, motion = run(x0)
     point = PointResult(result, motion, impact_type(result.x_min, result.x_max))
     if probe:
-        other = integrate_orbit(params, x0 + PROBE_PERTURBATION, v0, orbit, solver)
-        other_motion = classify(other.poincare, other.lle, seed=seed, scale=other.x_max - other.x_min)
+        other, other_motion = run(x0 + PROBE_PERTURBATION)
         point.sensitive = not same_attractor(result, other, motion, other_motion)
         point.probe_label = other_motion.label
     return point
