@@ -134,7 +134,7 @@ class FmuSession:
         self._do_step = _DO_STEP(("fmi2DoStep", dll))
         self._get_real = _GET_REAL(("fmi2GetReal", dll))
         self._component = self.slave.component
-        n_real, n_int = len(STEP_OUTPUTS), len(STEP_COUNTERS)
+        n_real = len(STEP_OUTPUTS)
         self._real_vrs = (ctypes.c_uint * n_real)(*(self.vr[n] for n in STEP_OUTPUTS))
         self._real_vrs_address = ctypes.addressof(self._real_vrs)
         self._int_vrs = [self.vr[n] for n in STEP_COUNTERS]

@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from fmpy.fmi1 import FMICallException
 
 from pysim.params import GearParams
 
@@ -73,6 +74,6 @@ def test_output_derivatives_match_differences(slaves, vrs):
 
 def test_unsupported_directional_derivative_is_refused(slaves, vrs):
     me = _me_at(slaves, 0.0, 0.0, 0.5)
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException):
         me.fmu.getDirectionalDerivative([vrs["der(V)"]], [vrs["zeta"]], [1.0])
     assert any("not available" in m for m in me.log.errors())
