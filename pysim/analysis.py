@@ -16,9 +16,8 @@ import numpy as np
 
 from .classify import Classification, classify
 from .impact import impact_type
-from .orbit import Orbit, OrbitSettings, integrate_orbit
-from .params import GearParams
-from .session import SolverSettings
+from .orbit import Orbit, integrate_orbit
+from .system import GearSystem
 
 #: Size of the initial-condition perturbation used to probe sensitivity.
 PROBE_PERTURBATION = 1e-9
@@ -87,31 +86,23 @@ def same_attractor(a: Orbit, b: Orbit, motion_a: Classification, motion_b: Class
     return bool(abs(a.x_min - b.x_min) <= 0.1 * size and abs(a.x_max - b.x_max) <= 0.1 * size)
 
 
-def analyse_point(
-    params: GearParams,
-    x0: float = 0.0,
-    v0: float = 0.0,
-    orbit: OrbitSettings = OrbitSettings(),
-    solver: SolverSettings = SolverSettings(),
-    probe: bool = False,
-    seed: int = 0,
-) -> PointResult:
+def analyse_point(system: GearSystem, x0: float = 0.0, v0: float = 0.0, probe: bool = False,
+                  seed: int = 0) -> PointResult:
     """Integrate, classify and type the impacts of one parameter point.
 
     Parameters
     ----------
-    params : GearParams
+    system : GearSystem
+        Parameters, integrator, run lengths and FMU session.
     x0, v0 : float
         Initial conditions.
-    orbit : OrbitSettings
-    solver : SolverSettings
     probe : bool
-        Also run from ``(x0 + 1e-9, v0)`` and flag a different attractor.
+        Also run from ``(x0 + PROBE_PERTURBATION, v0)`` and flag a different attractor.
     seed : int
         Seed of the 0-1 test.
     """
     def run(x_start: float) -> tuple[Orbit, Classification]:
-        o = integrate_orbit(params, x_start, v0, orbit, solver)
+        o = integrate_orbit(system, x_start, v0)
         return o, classify(o.poincare, o.lle, seed=seed, scale=o.x_max - o.x_min)
 
     result, motion = run(x0)

@@ -37,8 +37,10 @@ from pathlib import Path
 
 import numpy as np
 
+from .orbit import OrbitSettings, integrate_orbit
 from .params import GearParams
 from .session import SolverSettings, get_session
+from .system import GearSystem
 
 #: Excitation frequencies of the common workload.
 OMEGAS = (0.8, 1.0, 1.3, 1.6)
@@ -52,6 +54,7 @@ REPEATS = 3
 
 CVODE_SETTINGS = SolverSettings("cvode", rtol=1e-10, atol=1e-12)
 EXACT_SETTINGS = SolverSettings("exact")
+ME_SETTINGS = SolverSettings("fmpy-me", rtol=1e-10)
 #: The "typical user" scipy tolerance.
 USER_RTOL, USER_ATOL = 1e-9, 1e-12
 
@@ -72,51 +75,23 @@ SWEEP_PERIODS = 6000
 
 
 # ---------------------------------------------------------------- the methods
-def _session_run(params: GearParams, settings: SolverSettings, n_periods: int) -> np.ndarray:
-    session = get_session()
-    session.start(params, 0.0, 0.0, settings)
-    T = params.period
-    if hasattr(session, "run_steps"):  # the fast path: one loop, outputs into a numpy array
-        return session.run_steps(n_periods, T)[:, :2]
-    points = np.empty((n_periods, 2))
-    for n in range(n_periods):
-        out = session.step(T)
-        points[n, 0], points[n, 1] = out[0], out[1]
-    return points
+def _poincare(params: GearParams, solver: SolverSettings, n_periods: int, dense_per_period: int = 0) -> np.ndarray:
+    """Poincaré points 1..n from rest through pysim's driver of ``solver``."""
+    system = GearSystem(params, solver, OrbitSettings(0, n_periods, dense_per_period))
+    return integrate_orbit(system).poincare
 
 
 def run_exact(params: GearParams, n_periods: int) -> np.ndarray:
-    return _session_run(params, EXACT_SETTINGS, n_periods)
+    return _poincare(params, EXACT_SETTINGS, n_periods)
 
 
 def run_cvode(params: GearParams, n_periods: int) -> np.ndarray:
-    return _session_run(params, CVODE_SETTINGS, n_periods)
+    return _poincare(params, CVODE_SETTINGS, n_periods)
 
 
 def run_fmpy_me(params: GearParams, n_periods: int) -> np.ndarray:
-    import fmpy
-
-    session = get_session()  # reuse its extracted FMU and model description
-    T = params.period
-    result = fmpy.simulate_fmu(
-        session.unzip_dir,
-        model_description=session.model_description,
-        fmi_type="ModelExchange",
-        start_values=params.as_dict(),
-        stop_time=n_periods * T,
-        relative_tolerance=1e-10,
-        output_interval=T,
-        output=["X", "V"],
-    )
-    t = result["time"]
-    points = np.empty((n_periods, 2))
-    for n in range(1, n_periods + 1):
-        # event rows can share a time with an output row; take the last one there
-        i = int(np.searchsorted(t, n * T * (1 + 1e-12), side="right")) - 1
-        if abs(t[i] - n * T) > 1e-9 * n * T:
-            raise RuntimeError(f"fmpy gave no output at tau = {n * T} (nearest {t[i]})")
-        points[n - 1] = result["X"][i], result["V"][i]
-    return points
+    # one output row per period, as a user of simulate_fmu would ask for
+    return _poincare(params, ME_SETTINGS, n_periods, dense_per_period=1)
 
 
 def run_solve_ivp(params: GearParams, n_periods: int) -> np.ndarray:

@@ -84,10 +84,12 @@ def _params(args) -> GearParams:
     return GearParams(**{n: getattr(args, n) for n in MODEL_PARAMETERS})
 
 
-def _settings(args):
+def _system(args, dense: int = 0):
     from .orbit import OrbitSettings
+    from .system import GearSystem
 
-    return OrbitSettings(args.transient, args.sample), SolverSettings(args.solver, args.rtol, args.atol)
+    return GearSystem(_params(args), SolverSettings(args.solver, args.rtol, args.atol),
+                      OrbitSettings(args.transient, args.sample, dense))
 
 
 def _fmt(value) -> str:
@@ -98,8 +100,7 @@ def _fmt(value) -> str:
 def cmd_classify(args) -> int:
     from .analysis import analyse_point
 
-    orbit, solver = _settings(args)
-    point = analyse_point(_params(args), args.x0, args.v0, orbit, solver, probe=args.probe)
+    point = analyse_point(_system(args), args.x0, args.v0, probe=args.probe)
     record = {
         "motion": point.label,
         "period": point.motion.period,
@@ -124,12 +125,9 @@ def cmd_classify(args) -> int:
 
 
 def cmd_orbit(args) -> int:
-    from .orbit import OrbitSettings, integrate_orbit
+    from .orbit import integrate_orbit
 
-    params = _params(args)
-    _, solver = _settings(args)
-    settings = OrbitSettings(args.transient, args.sample, args.dense)
-    orbit = integrate_orbit(params, args.x0, args.v0, settings, solver)
+    orbit = integrate_orbit(_system(args, args.dense), args.x0, args.v0)
     print(f"Poincaré points (X, V) at tau = nT, n = {args.transient + 1}..{args.transient + args.sample}:")
     for x, v in orbit.poincare[-min(len(orbit.poincare), args.show):]:
         print(f"  {x: .12f} {v: .12f}")
@@ -158,13 +156,12 @@ def cmd_sweep(args) -> int:
     if args.param not in MODEL_PARAMETERS:
         raise UsageError(f"--param {args.param!r} is not a model parameter; allowed: {', '.join(MODEL_PARAMETERS)}")
     values = sweep_values(args.start, args.stop, args.points)
-    base = _params(args)
-    orbit, solver = _settings(args)
+    system = _system(args)
     out = Path(args.out or f"results/sweep_{args.param}")
     t0 = time.perf_counter()
-    result = run_sweep(args.param, values, base, start=args.start_mode, direction=args.direction, orbit=orbit,
-                       solver=solver, probe=args.probe, jobs=args.jobs, csv_path=out / "sweep.csv")
-    save_clouds(result, out / "poincare.npz", base, orbit, solver)
+    result = run_sweep(system, args.param, values, start=args.start_mode, direction=args.direction,
+                       probe=args.probe, jobs=args.jobs, csv_path=out / "sweep.csv")
+    save_clouds(result, out / "poincare.npz", system)
     rows = result.sorted_rows()
     if rows:
         clouds = [result.clouds[(r["direction"], r["value"])] for r in rows]
@@ -185,14 +182,11 @@ def cmd_sweep(args) -> int:
 def cmd_impact_map(args) -> int:
     from . import plots
     from .impactmap import impact_map
-    from .orbit import OrbitSettings
-
-    params = _params(args)
-    _, solver = _settings(args)
+    system = _system(args)
+    params = system.params
     out = Path(args.out or "results/impact_map")
     t0 = time.perf_counter()
-    m = impact_map(params, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv),
-                   OrbitSettings(args.transient, args.sample), solver, jobs=args.jobs)
+    m = impact_map(system, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv), jobs=args.jobs)
     out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out / "impact_map.npz", x0=m.x0, v0=m.v0, impact=m.impact, attractor=m.attractor,
                         labels=m.labels, meta=json.dumps({"params": params.as_dict(), "attractors": m.attractors,
@@ -232,11 +226,11 @@ def cmd_plot(args) -> int:
                                  out / f"bifurcation.{args.format}")
         print(f"wrote {path}")
         return 0
-    from .orbit import OrbitSettings, integrate_orbit
+    from .orbit import integrate_orbit
 
-    params = _params(args)
-    _, solver = _settings(args)
-    orbit = integrate_orbit(params, args.x0, args.v0, OrbitSettings(args.transient, args.sample, args.dense), solver)
+    system = _system(args, args.dense)
+    params = system.params
+    orbit = integrate_orbit(system, args.x0, args.v0)
     tag = f"Omega={params.Omega:g}, zeta={params.zeta:g}"
     written = [
         plots.phase_portrait(orbit.x, orbit.v, orbit.poincare, out / f"phase.{args.format}", f"phase portrait, {tag}"),

@@ -16,8 +16,8 @@ from .analysis import PointResult, analyse_point, same_attractor
 from .impact import IMPACT_TYPES, impact_type
 from .orbit import OrbitSettings
 from .parallel import imap_points
-from .params import GearParams
-from .session import SolverSettings
+from .seed import IMPACT_WINDOW
+from .system import GearSystem
 
 
 @dataclass
@@ -55,30 +55,29 @@ class ImpactMap:
         return {t: (100.0 * float((self.impact == t).sum()) / n if n else 0.0) for t in IMPACT_TYPES}
 
 
-def _grid_point(params: GearParams, x0: float, v0: float, orbit: OrbitSettings, solver: SolverSettings) -> PointResult:
-    return analyse_point(params, x0, v0, orbit, solver)
+#: Run lengths of each initial condition: shorter than a sweep point's, since the
+#: impact type needs only the steady window's extremes.
+IMPACT_ORBIT = OrbitSettings(n_transient=500, n_sample=128)
 
 
-def impact_map(params: GearParams, x_range: tuple[float, float] = (-2.0, 2.0),
-               v_range: tuple[float, float] = (-2.0, 1.0), shape: tuple[int, int] = (100, 100),
-               orbit: OrbitSettings | None = None, solver: SolverSettings | None = None, jobs: int | None = None,
+def impact_map(system: GearSystem, x_range: tuple[float, float] = IMPACT_WINDOW.x_range,
+               v_range: tuple[float, float] = IMPACT_WINDOW.v_range,
+               shape: tuple[int, int] = IMPACT_WINDOW.shape, jobs: int | None = None,
                progress: bool = True) -> ImpactMap:
     """Impact type and attractor for each initial condition on a grid.
 
     Parameters
     ----------
-    params : GearParams
+    system : GearSystem
+        Parameters, integrator and run lengths of every initial condition
+        (:data:`IMPACT_ORBIT` is the study's choice).
     x_range, v_range : tuple of float
-        Initial X and V ranges (inclusive).
+        Initial X and V ranges (inclusive); default the seed's window.
     shape : tuple of int
         Grid points ``(n_x, n_v)``.
-    orbit : OrbitSettings, optional
-    solver : SolverSettings, optional
     jobs : int, optional
         Worker processes (default: all local cores).
     """
-    orbit = orbit or OrbitSettings(n_transient=500, n_sample=128)
-    solver = solver or SolverSettings()
     nx, nv = shape
     if not (isinstance(nx, int) and isinstance(nv, int) and nx >= 1 and nv >= 1):
         raise ValueError(f"grid shape {shape!r} is not allowed: two whole numbers >= 1")
@@ -89,9 +88,9 @@ def impact_map(params: GearParams, x_range: tuple[float, float] = (-2.0, 2.0),
     cells = [(j, i) for j in range(nv) for i in range(nx)]
     result = ImpactMap(xs, vs, np.full((nv, nx), "", dtype="<U10"), np.full((nv, nx), -1), np.full((nv, nx), "", dtype="<U16"))
     finished: dict[int, PointResult] = {}
-    args = [(params, float(xs[i]), float(vs[j]), orbit, solver) for j, i in cells]
+    args = [(system, float(xs[i]), float(vs[j])) for j, i in cells]
     try:
-        for index, point in imap_points(_grid_point, args, jobs=jobs, desc="impact map", progress=progress):
+        for index, point in imap_points(analyse_point, args, jobs=jobs, desc="impact map", progress=progress):
             j, i = cells[index]
             result.impact[j, i] = point.impact
             result.labels[j, i] = point.label

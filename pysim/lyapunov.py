@@ -31,42 +31,28 @@ from __future__ import annotations
 
 import math
 
-from .params import GearParams
-from .session import FmuSession, SolverSettings, get_session
-
-#: Solver used for both trajectories: the closed-form piecewise-linear one.
-EXACT = SolverSettings("exact")
+from .system import GearSystem
 
 
 def lle_two_trajectory(
-    params: GearParams,
+    system: GearSystem,
     x0: float = 0.0,
     v0: float = 0.0,
-    n_transient: int = 1000,
-    n_sample: int = 512,
     d0: float = 1e-8,
-    session: FmuSession | None = None,
-    solver: SolverSettings = EXACT,
     direction: tuple[float, float] | None = None,
 ) -> float:
     """Largest Lyapunov exponent by two trajectories, renormalised every period.
 
     Parameters
     ----------
-    params : GearParams
-        Model parameters.
+    system : GearSystem
+        Parameters, integrator (a Co-Simulation one), FMU session; the
+        estimate discards ``system.orbit.n_transient`` periods and averages
+        the log growth over ``system.orbit.n_sample`` periods.
     x0, v0 : float
         Initial conditions at ``tau = 0``.
-    n_transient : int
-        Excitation periods discarded before the estimate.
-    n_sample : int
-        Excitation periods over which the log growth is averaged.
     d0 : float
         Separation in the ``(X, V)`` plane after each renormalisation.
-    session : FmuSession, optional
-        Defaults to the per-process session.
-    solver : SolverSettings
-        FMU integrator (default: exact).
     direction : (float, float), optional
         Initial separation direction in ``(X, V)`` (normalised here); default
         ``(1, 1) / sqrt(2)``. For a periodic orbit with complex Floquet
@@ -83,16 +69,12 @@ def lle_two_trajectory(
     Raises
     ------
     ValueError
-        On a negative transient, a non-positive sample length or a ``d0``
-        outside ``(0, 1e-3]``.
+        On a ``d0`` outside ``(0, 1e-3]`` or a zero or non-finite direction.
     """
-    if not (isinstance(n_transient, int) and n_transient >= 0):
-        raise ValueError(f"n_transient = {n_transient!r} is not allowed: a whole number >= 0")
-    if not (isinstance(n_sample, int) and n_sample >= 1):
-        raise ValueError(f"n_sample = {n_sample!r} is not allowed: a whole number >= 1")
     if not (0.0 < d0 <= 1e-3):
         raise ValueError(f"d0 = {d0!r} is outside the allowed range: 0 < d0 <= 1e-3")
-    session = session or get_session()
+    params, solver, session = system.params, system.solver, system.session()
+    n_transient, n_sample = system.orbit.n_transient, system.orbit.n_sample
     period = params.period
     session.start(params, x0, v0, solver, start_time=0.0)
     x, v = x0, v0

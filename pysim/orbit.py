@@ -9,11 +9,15 @@ over the sampled window is the largest Lyapunov exponent.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .params import GearParams
-from .session import ME_SOLVER, FmuSession, SolverSettings, get_session
+from .session import ME_SOLVER, FmuError
+
+if TYPE_CHECKING:  # the system holds OrbitSettings, so it is imported from here only for annotations
+    from .system import GearSystem
 
 #: Output samples per period of the Model Exchange cross-check, for its extremes.
 ME_SAMPLES_PER_PERIOD = 64
@@ -89,36 +93,23 @@ class Orbit:
         return float(self.poincare[-1, 0]), float(self.poincare[-1, 1])
 
 
-def integrate_orbit(
-    params: GearParams,
-    x0: float = 0.0,
-    v0: float = 0.0,
-    orbit: OrbitSettings = OrbitSettings(),
-    solver: SolverSettings = SolverSettings(),
-    session: FmuSession | None = None,
-) -> Orbit:
+def integrate_orbit(system: GearSystem, x0: float = 0.0, v0: float = 0.0) -> Orbit:
     """Run the FMU from ``(x0, v0)`` and sample the orbit.
 
     Parameters
     ----------
-    params : GearParams
-        Model parameters.
+    system : GearSystem
+        Parameters, integrator, run lengths and FMU.
     x0, v0 : float
-        Initial conditions.
-    orbit : OrbitSettings
-        Transient and sample lengths, dense output.
-    solver : SolverSettings
-        FMU integrator.
-    session : FmuSession, optional
-        Defaults to the per-process session.
+        Initial conditions at ``tau = 0``.
 
     Returns
     -------
     Orbit
     """
-    session = session or get_session()
+    params, orbit, solver, session = system.params, system.orbit, system.solver, system.session()
     if solver.solver == ME_SOLVER:
-        return _integrate_orbit_me(params, x0, v0, orbit, solver, session)
+        return _integrate_orbit_me(system, x0, v0)
     period = params.period
     session.start(params, x0, v0, solver)
     if orbit.n_transient:
@@ -154,30 +145,50 @@ def integrate_orbit(
     )
 
 
-def _integrate_orbit_me(params: GearParams, x0: float, v0: float, orbit: OrbitSettings, solver: SolverSettings,
-                        session: FmuSession) -> Orbit:
+def rows_at(time: np.ndarray, targets: np.ndarray, rel_tol: float = 1e-9) -> np.ndarray:
+    """Index of the row at each target time in a Model Exchange result.
+
+    fmpy can write two rows at one time (before and after an event, and the
+    stiffness switch at every ``n T`` is one), so rows are selected by time,
+    never by position: the last row within ``rel_tol * max(1, |target|)``.
+
+    Raises
+    ------
+    FmuError
+        When a target time has no row (the run ended early or skipped it).
+    """
+    time = np.asarray(time, dtype=float)
+    targets = np.asarray(targets, dtype=float)
+    index = np.searchsorted(time, targets + rel_tol * np.maximum(1.0, np.abs(targets)), side="right") - 1
+    found = (index >= 0) & (np.abs(time[np.maximum(index, 0)] - targets) <= rel_tol * np.maximum(1.0, np.abs(targets)))
+    if not found.all():
+        missing = targets[~found][0]
+        raise FmuError(f"fmpy's Model Exchange result has no row at tau = {missing:.17g} "
+                       f"(rows end at {time[-1] if time.size else float('nan'):.17g})")
+    return index
+
+
+def _integrate_orbit_me(system: GearSystem, x0: float, v0: float) -> Orbit:
     """The same orbit through fmpy's Model Exchange driver (a cross-check, slow).
 
     The FMU's Model Exchange interface has no tangent outputs, so the LLE is
     None, and the extremes are taken over output samples (``T / 64`` apart, or
     the dense grid when requested) rather than located exactly.
     """
+    params, orbit = system.params, system.orbit
     period = params.period
     per_period = orbit.dense_per_period or ME_SAMPLES_PER_PERIOD
     n_total = orbit.n_transient + orbit.n_sample
-    result = session.simulate_me(params, x0, v0, n_total * period, period / per_period, solver.rtol)
-    # fmpy samples at start + i * interval; keep the last n_sample periods
-    first = orbit.n_transient * per_period
-    x, v = np.asarray(result["X"]), np.asarray(result["V"])
-    if len(x) < n_total * per_period + 1:
-        raise RuntimeError(f"fmpy returned {len(x)} samples, expected {n_total * per_period + 1}")
-    window = slice(first, n_total * per_period + 1)
-    points = np.column_stack((x[first + per_period::per_period], v[first + per_period::per_period]))
+    result = system.session().simulate_me(params, x0, v0, n_total * period, period / per_period, system.solver.rtol)
+    # the sampled window: tau = (n_transient + k / per_period) T, k = 0 .. n_sample * per_period
+    steps = orbit.n_transient * per_period + np.arange(orbit.n_sample * per_period + 1)
+    window = rows_at(result["time"], steps * (period / per_period))
+    x, v = np.asarray(result["X"])[window], np.asarray(result["V"])[window]
     dense = bool(orbit.dense_per_period)
     return Orbit(
-        params=params, x0=x0, v0=v0, poincare=points[:orbit.n_sample],
-        x_min=float(x[window].min()), x_max=float(x[window].max()),
+        params=params, x0=x0, v0=v0, poincare=np.column_stack((x[per_period::per_period], v[per_period::per_period])),
+        x_min=float(x.min()), x_max=float(x.max()),
         lle=None, contact_changes=None, grazings=None,
         t=np.asarray(result["time"])[window] if dense else None,
-        x=x[window] if dense else None, v=v[window] if dense else None,
+        x=x if dense else None, v=v if dense else None,
     )

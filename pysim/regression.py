@@ -5,7 +5,7 @@
 * the motion label, period, impact type and LLE at fixed check points along
   both sweeps of the seed study (``Omega`` in [0.7, 1.7] at ``zeta = 0.02``;
   ``zeta`` in [0, 0.025] at ``Omega = 0.7``), each from zero initial
-  conditions with :data:`N_TRANSIENT` / :data:`N_SAMPLE` periods, plus five
+  conditions with the run lengths of :data:`SYSTEM`, plus five
   runs from initial conditions perturbed by 1e-9 or 1e-8 (:data:`PROBES`);
 * the Poincaré cycle (as a set) at a few robustly periodic check points;
 * the impact-type and motion-label percentages on a 40 x 40 grid of initial
@@ -42,22 +42,24 @@ from pathlib import Path
 
 import numpy as np
 
+from .impactmap import IMPACT_ORBIT
 from .orbit import OrbitSettings
 from .params import GearParams
+from .seed import IMPACT_WINDOW, OMEGA_RANGE, TABLE3, ZETA_RANGE
 from .session import SolverSettings
+from .system import GearSystem
 
 GOLDEN_NAME = "regression.json"
 FORMAT = 2
 
-#: Run lengths of the check points (chaos needs >= 512 sampled periods).
-N_TRANSIENT = 1000
-N_SAMPLE = 512
-SOLVER = SolverSettings()  # exact piecewise-linear solver
+#: The check points' system: seed Table 1, the exact solver, 1000 transient and
+#: 512 sampled periods (chaos needs >= 512).
+SYSTEM = GearSystem(GearParams(), SolverSettings(), OrbitSettings(n_transient=1000, n_sample=512))
 
 #: Check points of the two seed sweeps, as (parameter, value); the rest of
 #: the parameters are the seed's Table 1 (zeta 0.02, Omega 0.7).
-OMEGA_POINTS = tuple(round(0.7 + 0.025 * i, 4) for i in range(41)) + (1.219, 1.442)
-ZETA_POINTS = tuple(round(0.0025 * i, 5) for i in range(11)) + (0.001, 0.0165)
+OMEGA_POINTS = tuple(round(OMEGA_RANGE[0] + 0.025 * i, 4) for i in range(41)) + (1.219, 1.442)
+ZETA_POINTS = tuple(round(ZETA_RANGE[0] + 0.0025 * i, 5) for i in range(11)) + (0.001, TABLE3[1].hi)
 CHECK_POINTS = tuple(("Omega", v) for v in sorted(OMEGA_POINTS)) + tuple(("zeta", v) for v in sorted(ZETA_POINTS))
 
 #: Check points whose Poincaré cycle is compared (robustly periodic there).
@@ -70,8 +72,9 @@ PROBES = ((1e-9, 0.0), (-1e-9, 0.0), (0.0, 1e-9), (0.0, -1e-9), (1e-8, 0.0))
 #: statistics near their thresholds, so they are compared as one class.
 APERIODIC = ("chaos", "quasi-periodic", "unresolved")
 
-#: Grid of initial conditions for the impact percentages.
-GRID = {"Omega": 0.7, "zeta": 0.02, "x_range": (-2.0, 2.0), "v_range": (-2.0, 1.0), "shape": (40, 40)}
+#: Grid of initial conditions for the impact percentages: the seed's window, coarser.
+GRID = {"Omega": IMPACT_WINDOW.Omega, "zeta": IMPACT_WINDOW.zeta, "x_range": IMPACT_WINDOW.x_range,
+        "v_range": IMPACT_WINDOW.v_range, "shape": (40, 40)}
 
 #: Allowed differences. Labels, periods and impact types must match exactly.
 TOLERANCES = {
@@ -89,19 +92,20 @@ def key(param: str, value: float) -> str:
 def settings() -> dict:
     """The settings the golden data were computed with (commit independent)."""
     return {
-        "check_points": {"zero initial conditions": True, "orbit": asdict(OrbitSettings(N_TRANSIENT, N_SAMPLE)),
-                         "solver": asdict(SOLVER), "base": GearParams().as_dict()},
+        "check_points": {"zero initial conditions": True, "orbit": asdict(SYSTEM.orbit),
+                         "solver": asdict(SYSTEM.solver), "base": SYSTEM.params.as_dict()},
         "grid": {**{k: list(v) if isinstance(v, tuple) else v for k, v in GRID.items()},
                  "orbit": "impact_map defaults", "solver": "impact_map defaults"},
     }
 
 
 # ---------------------------------------------------------------- compute
-def _check_point(param: str, value: float) -> dict:
+def _check_point(system: GearSystem, param: str, value: float) -> dict:
+    """One check point from zero initial conditions and from each of :data:`PROBES`."""
     from .analysis import analyse_point, same_attractor
 
-    params = GearParams().with_value(param, value)
-    runs = [analyse_point(params, dx, dv, OrbitSettings(N_TRANSIENT, N_SAMPLE), SOLVER) for dx, dv in ((0.0, 0.0),) + PROBES]
+    system = system.with_value(param, value)
+    runs = [analyse_point(system, dx, dv) for dx, dv in ((0.0, 0.0),) + PROBES]
     point = runs[0]
     robust = all(same_attractor(point.orbit, other.orbit, point.motion, other.motion) for other in runs[1:])
     n = point.motion.period
@@ -128,7 +132,8 @@ def compute_current(jobs: int | None = None, progress: bool | None = None) -> di
         progress = sys.stderr.isatty()
     t0 = time.perf_counter()
     rows: dict[str, dict] = {}
-    for index, row in imap_points(_check_point, CHECK_POINTS, jobs=jobs, desc="check points", progress=progress):
+    tasks = [(SYSTEM, param, value) for param, value in CHECK_POINTS]
+    for index, row in imap_points(_check_point, tasks, jobs=jobs, desc="check points", progress=progress):
         rows[key(*CHECK_POINTS[index])] = row
     labels = {}
     for param, value in CHECK_POINTS:
@@ -136,8 +141,8 @@ def compute_current(jobs: int | None = None, progress: bool | None = None) -> di
         labels[key(param, value)] = {k: row[k] for k in ("param", "value", "label", "period", "impact", "lle",
                                                          "robust", "probe_labels")}
     poincare = {key(p, v): rows[key(p, v)]["cycle"] for p, v in POINCARE_POINTS}
-    params = GearParams(zeta=GRID["zeta"], Omega=GRID["Omega"])
-    m = impact_map(params, GRID["x_range"], GRID["v_range"], GRID["shape"], jobs=jobs, progress=progress)
+    grid_system = GearSystem(GearParams(zeta=GRID["zeta"], Omega=GRID["Omega"]), SYSTEM.solver, IMPACT_ORBIT)
+    m = impact_map(grid_system, GRID["x_range"], GRID["v_range"], GRID["shape"], jobs=jobs, progress=progress)
     if not m.complete:
         raise KeyboardInterrupt
     cells = m.labels.size
@@ -177,7 +182,7 @@ def _compare_labels(golden: dict, current: dict, notes: list[str]) -> list[str]:
             continue
         out.extend(lines)
         if g.get("period") and not changed:
-            growth = abs(c["lle"] - g["lle"]) * N_SAMPLE * GearParams().with_value(g["param"], g["value"]).period
+            growth = abs(c["lle"] - g["lle"]) * SYSTEM.orbit.n_sample * SYSTEM.with_value(g["param"], g["value"]).period
             tol = TOLERANCES["lle_periodic_log_growth"]
             if not growth <= tol:
                 out.append(f"labels {name}: lle golden {_fmt(g['lle'])}, now {_fmt(c['lle'])} "

@@ -32,8 +32,8 @@ TABLE2 = (
     SeedRow(1.555, 1.7, "Period-1", ("P1",)),
 )
 
-#: Seed's interior boundaries of Table 2.
-TABLE2_BOUNDARIES = (0.799, 0.865, 1.028, 1.191, 1.459, 1.555)
+#: Table 2's fixed damping ratio.
+TABLE2_ZETA = 0.02
 
 #: Table 3: motion types vs zeta at Omega = 0.7.
 TABLE3 = (
@@ -41,9 +41,41 @@ TABLE3 = (
     SeedRow(0.00275, 0.0165, "Period-3", ("P3",)),
     SeedRow(0.0165, 0.025, "Period-1", ("P1",)),
 )
-TABLE3_BOUNDARIES = (0.00275, 0.0165)
+#: Table 3's fixed excitation frequency.
+TABLE3_OMEGA = 0.7
 
-#: Table 4: impact-state percentages at Omega = 0.7, zeta = 0.02 (100 x 100 grid on [-2,2] x [-2,1]).
+
+def interior_boundaries(rows: tuple[SeedRow, ...]) -> tuple[float, ...]:
+    """Where one row of a seed table ends and the next begins."""
+    return tuple(row.hi for row in rows[:-1])
+
+
+def table_range(rows: tuple[SeedRow, ...]) -> tuple[float, float]:
+    """The parameter range a seed table covers."""
+    return rows[0].lo, rows[-1].hi
+
+
+#: The seed's Omega range (Table 2, Fig. 3a) and zeta range (Table 3, Fig. 3b).
+OMEGA_RANGE = table_range(TABLE2)
+ZETA_RANGE = table_range(TABLE3)
+TABLE2_BOUNDARIES = interior_boundaries(TABLE2)
+TABLE3_BOUNDARIES = interior_boundaries(TABLE3)
+
+
+@dataclass(frozen=True)
+class ImpactWindow:
+    """The seed's grid of initial conditions for the impact states (Table 4, Fig. 7)."""
+
+    Omega: float = 0.7
+    zeta: float = 0.02
+    x_range: tuple[float, float] = (-2.0, 2.0)
+    v_range: tuple[float, float] = (-2.0, 1.0)
+    shape: tuple[int, int] = (100, 100)
+
+
+IMPACT_WINDOW = ImpactWindow()
+
+#: Table 4: impact-state percentages on :data:`IMPACT_WINDOW` (defined below).
 TABLE4 = {"III": 45.0, "II": 55.0, "I": 0.0}
 
 #: Points the seed singles out, with the motion it reports there.

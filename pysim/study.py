@@ -11,23 +11,32 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from . import plots
 from .analysis import analyse_point
-from .impactmap import impact_map
+from .impactmap import IMPACT_ORBIT, impact_map
 from .orbit import OrbitSettings, integrate_orbit
 from .parallel import default_jobs, imap_points
 from .params import GearParams
 from .report import row_agreement, rows_in, write_report
-from .seed import STUDY_POINTS, TABLE2, TABLE3
+from .seed import IMPACT_WINDOW, OMEGA_RANGE, STUDY_POINTS, TABLE2, TABLE2_ZETA, TABLE3, TABLE3_OMEGA, ZETA_RANGE
 from .session import SolverSettings
 from .sweep import run_sweep, save_clouds
+from .system import GearSystem
 
-SEED_BASE = GearParams()
+#: The seed's Table 1 parameters, exact solver.
+SEED_SYSTEM = GearSystem()
+#: Samples per period and periods of the study points' dense histories: 120
+#: periods hold a whole number of cycles of every period up to 6 and of 8, so
+#: the spectral lines at n Omega / m fall on FFT bins.
+PANEL_DENSE_PER_PERIOD = 64
+PANEL_PERIODS = 120
+#: Largest impact grid side of the closest reading's rerun (a cost bound).
+CLOSEST_IMPACT_CELLS = 40
 
 
 @dataclass(frozen=True)
@@ -36,17 +45,26 @@ class StudyConfig:
 
     omega_step: float = 0.001
     zeta_step: float = 0.0001
-    impact_shape: tuple = (100, 100)
-    orbit: OrbitSettings = OrbitSettings(n_transient=1000, n_sample=512)
-    impact_orbit: OrbitSettings = OrbitSettings(n_transient=500, n_sample=128)
+    impact_shape: tuple = IMPACT_WINDOW.shape
+    orbit: OrbitSettings = OrbitSettings()
+    impact_orbit: OrbitSettings = IMPACT_ORBIT
     reading_omega_step: float = 0.01
     reading_zeta_step: float = 0.001
     probe: bool = True
 
     @classmethod
     def quick(cls) -> "StudyConfig":
+        """Coarse grids and shorter runs: a smoke run of the whole pipeline, not the study."""
         return cls(omega_step=0.02, zeta_step=0.001, impact_shape=(12, 12), reading_omega_step=0.05,
                    reading_zeta_step=0.005, orbit=OrbitSettings(n_transient=500, n_sample=256))
+
+    def system(self, params: GearParams) -> GearSystem:
+        """The exact-solver system of a sweep point with this study's run lengths."""
+        return replace(SEED_SYSTEM, params=params, orbit=self.orbit)
+
+    def impact_system(self, params: GearParams) -> GearSystem:
+        """The system of one initial condition of an impact map."""
+        return replace(SEED_SYSTEM, params=params, orbit=self.impact_orbit)
 
 
 def grid(lo: float, hi: float, step: float) -> np.ndarray:
@@ -57,12 +75,8 @@ def grid(lo: float, hi: float, step: float) -> np.ndarray:
 
 
 # ------------------------------------------------------------ boundaries
-def _label_at(base: GearParams, param: str, value: float, orbit: OrbitSettings) -> str:
-    return analyse_point(base.with_value(param, value), orbit=orbit).label
-
-
-def bisect_boundary(base: GearParams, param: str, lo: float, hi: float, label_lo: str, label_hi: str,
-                    orbit: OrbitSettings, tol: float) -> dict:
+def bisect_boundary(system: GearSystem, param: str, lo: float, hi: float, label_lo: str, label_hi: str,
+                    tol: float) -> dict:
     """Locate where the label changes from ``label_lo`` to ``label_hi`` in ``[lo, hi]`` to ``tol``.
 
     Stops early, and says so, when the midpoint carries a third label.
@@ -70,7 +84,7 @@ def bisect_boundary(base: GearParams, param: str, lo: float, hi: float, label_lo
     third = None
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        label = _label_at(base, param, mid, orbit)
+        label = analyse_point(system.with_value(param, mid)).label
         if label == label_lo:
             lo = mid
         elif label == label_hi:
@@ -103,7 +117,7 @@ def segment(values: list[float], labels: list[str], min_run: int = 3) -> list[di
              "labels": sorted(s["labels"])} for s in out]
 
 
-def boundary_tasks(base: GearParams, param: str, values: list[float], labels: list[str], orbit: OrbitSettings,
+def boundary_tasks(system: GearSystem, param: str, values: list[float], labels: list[str],
                    tol: float) -> list[tuple]:
     """Bisection tasks for the edges of the stable segments."""
     segs = segment(values, labels)
@@ -112,21 +126,20 @@ def boundary_tasks(base: GearParams, param: str, values: list[float], labels: li
         if left["label"] == "mixed" and right["label"] == "mixed":
             continue
         i = values.index(left["hi"])
-        tasks.append((base, param, values[i], values[i + 1], labels[i], labels[i + 1], orbit, tol))
+        tasks.append((system, param, values[i], values[i + 1], labels[i], labels[i + 1], tol))
     return tasks
 
 
 # ------------------------------------------------------------ pieces
-def _sweep(param: str, values: np.ndarray, base: GearParams, cfg: StudyConfig, out: Path, jobs: int | None,
+def _sweep(param: str, values: np.ndarray, system: GearSystem, probe: bool, out: Path, jobs: int | None,
            tag: str) -> dict:
-    result = run_sweep(param, values, base, orbit=cfg.orbit, probe=cfg.probe, jobs=jobs,
-                       csv_path=out / f"{tag}_sweep.csv")
-    save_clouds(result, out / f"{tag}_poincare.npz", base, cfg.orbit, SolverSettings())
+    result = run_sweep(system, param, values, probe=probe, jobs=jobs, csv_path=out / f"{tag}_sweep.csv")
+    save_clouds(result, out / f"{tag}_poincare.npz", system)
     rows = result.sorted_rows()
     vals = [r["value"] for r in rows]
     labs = [r["label"] for r in rows]
     tol = min(1e-4, float(values[1] - values[0]) / 8) if len(values) > 1 else 1e-4
-    tasks = boundary_tasks(base, param, vals, labs, cfg.orbit, tol)
+    tasks = boundary_tasks(system, param, vals, labs, tol)
     boundaries = [b for _, b in sorted(imap_points(bisect_boundary, tasks, jobs=jobs, desc=f"{param} boundaries"),
                                        key=lambda item: item[0])]
     return {"param": param, "rows": rows, "segments": segment(vals, labs), "boundaries": boundaries,
@@ -141,14 +154,13 @@ def _bifurcation_figure(sweep: dict, path: Path, title: str) -> None:
                       np.array([r["lle"] for r in rows]), sweep["param"], path, title)
 
 
-def _study_point(param: str, value: float) -> dict:
-    params = SEED_BASE.with_value(param, value)
-    orbit = OrbitSettings(n_transient=1000, n_sample=512)
-    exact = analyse_point(params, orbit=orbit, probe=True)
-    cvode = analyse_point(params, orbit=orbit, solver=SolverSettings("cvode"))
-    # 120 periods hold a whole number of cycles of every period up to 6 and of 8, so the
-    # spectral lines at n Omega / m fall on FFT bins
-    dense = integrate_orbit(params, orbit=OrbitSettings(1000, 120, 64))
+def _study_point(system: GearSystem, param: str, value: float) -> dict:
+    """One of the seed's study points: both solvers, the probe and the panel's dense history."""
+    system = system.with_value(param, value)
+    exact = analyse_point(system, probe=True)
+    cvode = analyse_point(replace(system, solver=SolverSettings("cvode")))
+    dense = integrate_orbit(replace(system, orbit=OrbitSettings(system.orbit.n_transient, PANEL_PERIODS,
+                                                                PANEL_DENSE_PER_PERIOD)))
     return {"param": param, "value": value, "exact": exact.row(), "cvode": cvode.row(),
             "dense": {"t": dense.t.tolist(), "x": dense.x.tolist(), "v": dense.v.tolist(),
                       "poincare": dense.poincare.tolist()}}
@@ -156,7 +168,7 @@ def _study_point(param: str, value: float) -> dict:
 
 def readings(cfg: StudyConfig) -> list[dict]:
     """Alternative readings of the seed's model, each a change of parameters or method."""
-    a, b, eps = SEED_BASE.a, SEED_BASE.b, SEED_BASE.eps
+    a, b, eps = SEED_SYSTEM.params.a, SEED_SYSTEM.params.b, SEED_SYSTEM.params.eps
     mean_k = (eps - 1) * (1 + a) + (2 - eps) * (1 - b)
     longer = OrbitSettings(n_transient=4 * cfg.orbit.n_transient, n_sample=cfg.orbit.n_sample)
     return [
@@ -186,11 +198,13 @@ def _reading_sweeps(cfg: StudyConfig, jobs: int | None) -> list[dict]:
         start = reading.get("start", "zero")
         entry = {"name": reading["name"], "text": reading["text"], "change": reading["change"],
                  "meaning": reading.get("meaning", "")}
-        for tag, param, values, base in (
-            ("omega", "Omega", grid(0.7, 1.7, cfg.reading_omega_step), GearParams(zeta=0.02, **reading["change"])),
-            ("zeta", "zeta", grid(0.0, 0.025, cfg.reading_zeta_step), GearParams(Omega=0.7, **reading["change"])),
+        for tag, param, values, params in (
+            ("omega", "Omega", grid(*OMEGA_RANGE, cfg.reading_omega_step),
+             GearParams(zeta=TABLE2_ZETA, **reading["change"])),
+            ("zeta", "zeta", grid(*ZETA_RANGE, cfg.reading_zeta_step), GearParams(Omega=TABLE3_OMEGA, **reading["change"])),
         ):
-            res = run_sweep(param, values, base, start=start, orbit=orbit, jobs=jobs, progress=True)
+            res = run_sweep(replace(cfg.system(params), orbit=orbit), param, values, start=start, jobs=jobs,
+                            progress=True)
             entry[tag] = [{"value": r["value"], "label": r["label"]} for r in res.sorted_rows()]
         out.append(entry)
     return out
@@ -210,17 +224,17 @@ def _closest_reading(cfg: StudyConfig, alt: list[dict], out: Path, jobs: int | N
     """The alternative reading that agrees best with the seed, at the study's full resolution."""
     scored = [(reading_score(r), r) for r in alt if r["name"] != "literal"]
     score, best = max(scored, key=lambda item: item[0])
-    full = StudyConfig(**{**asdict(cfg), "probe": False, "orbit": cfg.orbit, "impact_orbit": cfg.impact_orbit})
     change = best["change"]
     folder = out / "closest_reading"
     folder.mkdir(parents=True, exist_ok=True)
-    omega = _sweep("Omega", grid(0.7, 1.7, cfg.omega_step), GearParams(zeta=0.02, **change), full, folder, jobs,
-                   "omega")
-    zeta = _sweep("zeta", grid(0.0, 0.025, cfg.zeta_step), GearParams(Omega=0.7, **change), full, folder, jobs,
-                  "zeta")
-    shape = tuple(min(n, 40) for n in cfg.impact_shape)
-    imap = impact_map(GearParams(Omega=0.7, zeta=0.02, **change), (-2.0, 2.0), (-2.0, 1.0), shape,
-                      cfg.impact_orbit, None, jobs)
+    # at the study's resolution, without the sensitivity probe
+    omega = _sweep("Omega", grid(*OMEGA_RANGE, cfg.omega_step), cfg.system(GearParams(zeta=TABLE2_ZETA, **change)),
+                   False, folder, jobs, "omega")
+    zeta = _sweep("zeta", grid(*ZETA_RANGE, cfg.zeta_step), cfg.system(GearParams(Omega=TABLE3_OMEGA, **change)),
+                  False, folder, jobs, "zeta")
+    shape = tuple(min(n, CLOSEST_IMPACT_CELLS) for n in cfg.impact_shape)
+    imap = impact_map(cfg.impact_system(GearParams(Omega=IMPACT_WINDOW.Omega, zeta=IMPACT_WINDOW.zeta, **change)),
+                      shape=shape, jobs=jobs)
     _bifurcation_figure(omega, folder / "bifurcation_omega.png", f"reading '{best['name']}': Poincaré X vs Omega")
     _bifurcation_figure(zeta, folder / "bifurcation_zeta.png", f"reading '{best['name']}': Poincaré X vs zeta")
     for sweep in (omega, zeta):
@@ -246,31 +260,33 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
         print(f"[{name}] {timings[name]:.1f} s", flush=True)
         return value
 
-    omega = timed("Omega sweep (Table 2, Fig. 3a)", _sweep, "Omega", grid(0.7, 1.7, cfg.omega_step),
-                  GearParams(zeta=0.02), cfg, out, jobs, "omega")
-    zeta = timed("zeta sweep (Table 3, Fig. 3b)", _sweep, "zeta", grid(0.0, 0.025, cfg.zeta_step),
-                 GearParams(Omega=0.7), cfg, out, jobs, "zeta")
-    imap = timed("impact map (Table 4, Fig. 7)", impact_map, GearParams(Omega=0.7, zeta=0.02), (-2.0, 2.0),
-                 (-2.0, 1.0), cfg.impact_shape, cfg.impact_orbit, None, jobs)
+    omega = timed("Omega sweep (Table 2, Fig. 3a)", _sweep, "Omega", grid(*OMEGA_RANGE, cfg.omega_step),
+                  cfg.system(GearParams(zeta=TABLE2_ZETA)), cfg.probe, out, jobs, "omega")
+    zeta = timed("zeta sweep (Table 3, Fig. 3b)", _sweep, "zeta", grid(*ZETA_RANGE, cfg.zeta_step),
+                 cfg.system(GearParams(Omega=TABLE3_OMEGA)), cfg.probe, out, jobs, "zeta")
+    imap = timed("impact map (Table 4, Fig. 7)", impact_map,
+                 cfg.impact_system(GearParams(Omega=IMPACT_WINDOW.Omega, zeta=IMPACT_WINDOW.zeta)),
+                 IMPACT_WINDOW.x_range, IMPACT_WINDOW.v_range, cfg.impact_shape, jobs)
     points = timed("study points", lambda: [p for _, p in sorted(imap_points(
-        _study_point, [(p, v) for p, v, _, _ in STUDY_POINTS], jobs=jobs, desc="study points"))])
+        _study_point, [(cfg.system(SEED_SYSTEM.params), p, v) for p, v, _, _ in STUDY_POINTS], jobs=jobs,
+        desc="study points"))])
     alt = timed("alternative readings", _reading_sweeps, cfg, jobs)
     closest = timed("closest reading at full resolution", _closest_reading, cfg, alt, out, jobs)
 
     t_figures = time.perf_counter()
     _bifurcation_figure(omega, out / "fig3a_bifurcation_omega.png",
-                        "Poincaré X vs Omega (zeta = 0.02, zero initial conditions)")
+                        f"Poincaré X vs Omega (zeta = {TABLE2_ZETA:g}, zero initial conditions)")
     _bifurcation_figure(zeta, out / "fig3b_bifurcation_zeta.png",
-                        "Poincaré X vs zeta (Omega = 0.7, zero initial conditions)")
+                        f"Poincaré X vs zeta (Omega = {TABLE3_OMEGA:g}, zero initial conditions)")
     for p in points:
         d = p["dense"]
         plots.study_panel(np.array(d["t"]), np.array(d["x"]), np.array(d["v"]), np.array(d["poincare"]),
-                          SEED_BASE.with_value(p["param"], p["value"]).Omega,
+                          SEED_SYSTEM.with_value(p["param"], p["value"]).params.Omega,
                           out / f"panel_{p['param']}_{p['value']:g}.png",
                           f"{p['param']} = {p['value']:g}: {p['exact']['label']} (exact), "
                           f"{p['cvode']['label']} (CVODE)")
     plots.impact_state_map(imap.x0, imap.v0, imap.impact, out / "fig7_impact_states.png",
-                           "impact states, Omega = 0.7, zeta = 0.02")
+                           f"impact states, Omega = {IMPACT_WINDOW.Omega:g}, zeta = {IMPACT_WINDOW.zeta:g}")
     names = [f"#{a['index']} {a['label']} type {a['impact']} ({a['count']})" for a in imap.attractors]
     plots.attractor_map(imap.x0, imap.v0, imap.attractor, names, out / "fig7_attractors.png",
                         "attractor reached from each initial condition")
@@ -281,7 +297,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     for p in points:
         p.pop("dense")
     data = {
-        "config": {k: (asdict(v) if hasattr(v, "__dataclass_fields__") else v) for k, v in asdict(cfg).items()},
+        "config": asdict(cfg),
         "quick": quick,
         "jobs": jobs,
         "omega": omega,

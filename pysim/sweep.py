@@ -18,10 +18,9 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import PointResult, analyse_point
-from .orbit import OrbitSettings
 from .parallel import imap_points
-from .params import MODEL_PARAMETERS, GearParams, ParameterError
-from .session import SolverSettings
+from .params import MODEL_PARAMETERS, ParameterError
+from .system import GearSystem
 
 CSV_FIELDS = ("param", "value", "direction", "label", "period", "lle", "k01", "impact", "x_min", "x_max",
               "sensitive", "probe_label", "x_final", "v_final", "reason")
@@ -72,17 +71,12 @@ def sweep_values(start: float, stop: float, points: int) -> np.ndarray:
     return np.round(np.linspace(start, stop, points), 12) if points > 1 else np.array([float(start)])
 
 
-def _point(base: GearParams, param: str, value: float, x0: float, v0: float, orbit: OrbitSettings,
-           solver: SolverSettings, probe: bool) -> PointResult:
-    return analyse_point(base.with_value(param, value), x0, v0, orbit, solver, probe=probe)
-
-
-def _continuation(base: GearParams, param: str, values: list[float], direction: str, orbit: OrbitSettings,
-                  solver: SolverSettings, probe: bool) -> list[tuple[float, PointResult]]:
+def _continuation(system: GearSystem, param: str, values: list[float], probe: bool) -> list[tuple[float, PointResult]]:
+    """Points along ``values`` in order, each started from the previous point's final state."""
     x0 = v0 = 0.0
     out = []
     for value in values:
-        result = _point(base, param, value, x0, v0, orbit, solver, probe)
+        result = analyse_point(system.with_value(param, value), x0, v0, probe)
         x0, v0 = result.orbit.final_state
         out.append((value, result))
     return out
@@ -128,14 +122,12 @@ class _Writer:
 
 
 def run_sweep(
+    system: GearSystem,
     param: str,
     values: np.ndarray,
-    base: GearParams = GearParams(),
     *,
     start: str = "zero",
     direction: str = "forward",
-    orbit: OrbitSettings = OrbitSettings(),
-    solver: SolverSettings = SolverSettings(),
     probe: bool = False,
     jobs: int | None = None,
     csv_path: Path | None = None,
@@ -145,16 +137,15 @@ def run_sweep(
 
     Parameters
     ----------
+    system : GearSystem
+        The other parameters, the integrator and the run lengths of every point.
     param : str
         One of :data:`pysim.params.MODEL_PARAMETERS`.
     values : numpy.ndarray
         Parameter values (increasing).
-    base : GearParams
-        The other parameters.
     start : {"zero", "continuation"}
     direction : {"forward", "backward", "both"}
         Only for continuation; zero-start sweeps are labelled "zero".
-    orbit, solver : settings
     probe : bool
         Probe each point's sensitivity to the initial conditions.
     jobs : int, optional
@@ -175,7 +166,7 @@ def run_sweep(
         raise ParameterError(f"direction = {direction!r} is not allowed; choose one of {', '.join(DIRECTIONS)}")
     values = [float(v) for v in values]
     for v in (values[0], values[-1]):
-        base.with_value(param, v)  # refuse out-of-range values before any work starts
+        system.with_value(param, v)  # refuse out-of-range values before any work starts
     result = SweepResult(param)
     writer = _Writer(csv_path)
 
@@ -187,12 +178,13 @@ def run_sweep(
 
     try:
         if start == "zero":
-            args = [(base, param, v, 0.0, 0.0, orbit, solver, probe) for v in values]
-            for index, point in imap_points(_point, args, jobs=jobs, desc=f"sweep {param}", progress=progress):
+            args = [(system.with_value(param, v), 0.0, 0.0, probe) for v in values]
+            for index, point in imap_points(analyse_point, args, jobs=jobs, desc=f"sweep {param}",
+                                            progress=progress):
                 keep(values[index], "zero", point)
         else:
             dirs = ["forward", "backward"] if direction == "both" else [direction]
-            args = [(base, param, values if d == "forward" else values[::-1], d, orbit, solver, probe) for d in dirs]
+            args = [(system, param, values if d == "forward" else values[::-1], probe) for d in dirs]
             for index, points in imap_points(_continuation, args, jobs=jobs, desc=f"continuation {param}",
                                              progress=progress):
                 for value, point in points:
@@ -204,8 +196,7 @@ def run_sweep(
     return result
 
 
-def save_clouds(result: SweepResult, path: Path, base: GearParams, orbit: OrbitSettings,
-                solver: SolverSettings) -> None:
+def save_clouds(result: SweepResult, path: Path, system: GearSystem) -> None:
     """Write the Poincaré clouds to a self-describing ``.npz``.
 
     The file holds ``values`` and ``directions`` per cloud, the concatenated
@@ -218,9 +209,9 @@ def save_clouds(result: SweepResult, path: Path, base: GearParams, orbit: OrbitS
     offsets = np.cumsum([0] + [len(p) for p in points])
     meta = {
         "param": result.param,
-        "base": base.as_dict(),
-        "orbit": asdict(orbit),
-        "solver": asdict(solver),
+        "base": system.params.as_dict(),
+        "orbit": asdict(system.orbit),
+        "solver": asdict(system.solver),
         "complete": result.complete,
         "columns": ["X", "V"],
         "sampling": "tau = n * 2 pi / Omega after n_transient periods",

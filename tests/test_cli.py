@@ -130,9 +130,9 @@ def test_impact_map_and_sweep_outputs_do_not_depend_on_completion_order(tmp_path
     """Two parallel runs give identical attractor numbering and identical CSV files."""
     from pysim.impactmap import impact_map
     from pysim.orbit import OrbitSettings
-    from pysim.params import GearParams
+    from pysim.system import GearSystem
 
-    maps = [impact_map(GearParams(), shape=(6, 5), orbit=OrbitSettings(200, 64), jobs=2, progress=False)
+    maps = [impact_map(GearSystem(orbit=OrbitSettings(200, 64)), shape=(6, 5), jobs=2, progress=False)
             for _ in range(2)]
     assert np.array_equal(maps[0].attractor, maps[1].attractor)
     assert [a["label"] for a in maps[0].attractors] == [a["label"] for a in maps[1].attractors]

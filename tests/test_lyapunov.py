@@ -25,7 +25,8 @@ from pysim.classify import classify
 from pysim.lyapunov import lle_two_trajectory
 from pysim.orbit import OrbitSettings, integrate_orbit
 from pysim.params import GearParams
-from pysim.session import SolverSettings, get_session
+from pysim.session import SolverSettings
+from pysim.system import GearSystem
 
 ZETA = 0.02
 LINEAR = GearParams(zeta=ZETA, Omega=0.7, Fm=2.0, a=0.0, b=0.0)
@@ -34,9 +35,13 @@ PERIODIC = (GearParams(Omega=0.7), GearParams(Omega=1.3))
 N_TRANSIENT = 1000
 
 
+def _system(params: GearParams, n_sample: int, n_transient: int = N_TRANSIENT) -> GearSystem:
+    return GearSystem(params, orbit=OrbitSettings(n_transient, n_sample))
+
+
 def _tangent_direction(params, x0=0.0, v0=0.0, n_transient=N_TRANSIENT):
     """The FMU's unit tangent vector at the end of the transient (one long step)."""
-    session = get_session()
+    session = GearSystem(params).session()
     session.start(params, x0, v0, SolverSettings())
     session.step(n_transient * params.period)
     return tuple(session.read(["tanX", "tanV"]))
@@ -56,7 +61,7 @@ def _linear_bound(params: GearParams, n_sample: int) -> float:
 
 
 def test_linear_case_stays_in_contact():
-    orbit = integrate_orbit(LINEAR, 1.0 + LINEAR.Fm, 0.0, OrbitSettings(N_TRANSIENT, 64))
+    orbit = integrate_orbit(_system(LINEAR, 64), 1.0 + LINEAR.Fm, 0.0)
     assert orbit.x_min > 1.0 and orbit.contact_changes == 0
 
 
@@ -64,16 +69,16 @@ def test_linear_case_stays_in_contact():
 def test_linear_lle_is_minus_zeta_both_methods(n_sample):
     x0 = 1.0 + LINEAR.Fm
     bound = _linear_bound(LINEAR, n_sample) + 1e-9
-    tangent = integrate_orbit(LINEAR, x0, 0.0, OrbitSettings(N_TRANSIENT, n_sample)).lle
-    two = lle_two_trajectory(LINEAR, x0, 0.0, N_TRANSIENT, n_sample)
+    tangent = integrate_orbit(_system(LINEAR, n_sample), x0, 0.0).lle
+    two = lle_two_trajectory(_system(LINEAR, n_sample), x0, 0.0)
     assert abs(tangent + ZETA) <= bound, (tangent, bound)
     assert abs(two + ZETA) <= bound, (two, bound)
     assert bound < 2e-5
 
 
 def test_chaotic_case_positive_both_methods():
-    orbit = integrate_orbit(CHAOTIC, 0.0, 0.0, OrbitSettings(N_TRANSIENT, 512))
-    two = lle_two_trajectory(CHAOTIC, 0.0, 0.0, N_TRANSIENT, 512)
+    orbit = integrate_orbit(_system(CHAOTIC, 512), 0.0, 0.0)
+    two = lle_two_trajectory(_system(CHAOTIC, 512), 0.0, 0.0)
     assert orbit.lle > 0.04 and two > 0.04, (orbit.lle, two)  # measured 0.059 / 0.059
     assert classify(orbit.poincare, orbit.lle, scale=orbit.x_max - orbit.x_min).label == "chaos"
 
@@ -81,16 +86,16 @@ def test_chaotic_case_positive_both_methods():
 @pytest.mark.parametrize("params", PERIODIC + (CHAOTIC,), ids=lambda p: f"Omega={p.Omega}")
 def test_methods_agree_term_for_term_from_the_same_direction(params):
     n_sample = 300
-    tangent = integrate_orbit(params, 0.0, 0.0, OrbitSettings(N_TRANSIENT, n_sample)).lle
-    two = lle_two_trajectory(params, 0.0, 0.0, N_TRANSIENT, n_sample, direction=_tangent_direction(params))
+    tangent = integrate_orbit(_system(params, n_sample), 0.0, 0.0).lle
+    two = lle_two_trajectory(_system(params, n_sample), 0.0, 0.0, direction=_tangent_direction(params))
     assert abs(two - tangent) <= 1e-6, (two, tangent)  # measured <= 1.3e-8
 
 
 @pytest.mark.parametrize("params", PERIODIC, ids=lambda p: f"Omega={p.Omega}")
 def test_methods_agree_periodic_default_direction(params):
     n_sample = 500
-    tangent = integrate_orbit(params, 0.0, 0.0, OrbitSettings(N_TRANSIENT, n_sample)).lle
-    two = lle_two_trajectory(params, 0.0, 0.0, N_TRANSIENT, n_sample)
+    tangent = integrate_orbit(_system(params, n_sample), 0.0, 0.0).lle
+    two = lle_two_trajectory(_system(params, n_sample), 0.0, 0.0)
     # bounded direction term ~2.5 / (n T) measured; allow 2e-3 absolute (below lle_tol scale of zeta)
     assert abs(two - tangent) <= 2e-3, (two, tangent)
     assert two < -0.01 and tangent < -0.01
@@ -98,15 +103,19 @@ def test_methods_agree_periodic_default_direction(params):
 
 def test_methods_agree_chaotic_default_direction():
     n_sample = 500
-    tangent = integrate_orbit(CHAOTIC, 0.0, 0.0, OrbitSettings(N_TRANSIENT, n_sample)).lle
-    two = lle_two_trajectory(CHAOTIC, 0.0, 0.0, N_TRANSIENT, n_sample)
+    tangent = integrate_orbit(_system(CHAOTIC, n_sample), 0.0, 0.0).lle
+    two = lle_two_trajectory(_system(CHAOTIC, n_sample), 0.0, 0.0)
     assert abs(two - tangent) <= 0.05 * abs(tangent), (two, tangent)  # measured 0.2 %
 
 
-@pytest.mark.parametrize("kwargs", [dict(n_transient=-1), dict(n_sample=0), dict(d0=0.0), dict(d0=0.1),
-                                    dict(direction=(0.0, 0.0))])
+@pytest.mark.parametrize("kwargs", [dict(d0=0.0), dict(d0=0.1), dict(d0=float("nan")), dict(direction=(0.0, 0.0)),
+                                    dict(direction=(float("inf"), 0.0))])
 def test_bad_arguments_are_refused(kwargs):
-    args = dict(params=GearParams(), x0=0.0, v0=0.0, n_transient=10, n_sample=10)
-    args.update(kwargs)
-    with pytest.raises(ValueError):
-        lle_two_trajectory(**args)
+    with pytest.raises(ValueError, match=next(iter(kwargs))):
+        lle_two_trajectory(_system(GearParams(), 10, 10), 0.0, 0.0, **kwargs)
+
+
+@pytest.mark.parametrize("orbit", [dict(n_transient=-1, n_sample=10), dict(n_transient=10, n_sample=0)])
+def test_bad_run_lengths_are_refused_by_the_settings(orbit):
+    with pytest.raises(ValueError, match=next(k for k, v in orbit.items() if v <= 0)):
+        OrbitSettings(**orbit)
