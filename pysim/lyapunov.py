@@ -30,6 +30,7 @@ effect in ``d0``.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from .system import GearSystem
 
@@ -71,8 +72,7 @@ def lle_two_trajectory(
     ValueError
         On a ``d0`` outside ``(0, 1e-3]`` or a zero or non-finite direction.
     """
-    if not (0.0 < d0 <= 1e-3):
-        raise ValueError(f"d0 = {d0!r} is outside the allowed range: 0 < d0 <= 1e-3")
+    _unit_direction(d0, direction)  # refused before any integration
     params, solver, session = system.params, system.solver, system.session()
     n_transient, n_sample = system.orbit.n_transient, system.orbit.n_sample
     period = params.period
@@ -80,22 +80,68 @@ def lle_two_trajectory(
     x, v = x0, v0
     if n_transient:
         x, v, *_ = session.step(n_transient * period)
+
+    def one_period(n: int, x: float, v: float) -> tuple[float, float]:
+        session.start(params, x, v, solver, start_time=n * period)
+        x_end, v_end, *_ = session.step(period)
+        return x_end, v_end
+
+    return benettin_lle(one_period, x, v, n_transient, n_sample, period, d0, direction)
+
+
+def _unit_direction(d0: float, direction: tuple[float, float] | None) -> tuple[float, float]:
+    """The validated initial separation direction, normalised; refuses a bad ``d0`` too."""
+    if not (0.0 < d0 <= 1e-3):
+        raise ValueError(f"d0 = {d0!r} is outside the allowed range: 0 < d0 <= 1e-3")
     ux, uv = direction if direction is not None else (1.0, 1.0)
     norm = math.hypot(ux, uv)
     if not (math.isfinite(norm) and norm > 0.0):
         raise ValueError(f"direction = {direction!r} is not allowed: a finite non-zero vector")
-    ux, uv = ux / norm, uv / norm
+    return ux / norm, uv / norm
+
+
+def benettin_lle(
+    one_period: Callable[[int, float, float], tuple[float, float]],
+    x: float,
+    v: float,
+    first_period: int,
+    n_sample: int,
+    period: float,
+    d0: float = 1e-8,
+    direction: tuple[float, float] | None = None,
+) -> float:
+    """Benettin's two-trajectory estimate for any integrator of one excitation period.
+
+    Parameters
+    ----------
+    one_period : callable
+        ``one_period(n, x, v)`` returns the state at ``tau = (n + 1) T`` of the
+        run started from ``(x, v)`` at ``tau = n T``.
+    x, v : float
+        State at ``tau = first_period * T`` (the end of the transient).
+    first_period : int
+        Index of the first sampled period.
+    n_sample : int
+        Periods over which the log growth is averaged.
+    period : float
+        Excitation period ``T``.
+    d0, direction
+        As in :func:`lle_two_trajectory`.
+
+    Returns
+    -------
+    float
+        ``sum_i log(d_i / d0) / (n_sample T)``.
+    """
+    ux, uv = _unit_direction(d0, direction)
     total = 0.0
-    for i in range(n_sample):
-        t = (n_transient + i) * period
-        session.start(params, x, v, solver, start_time=t)
-        xr, vr, *_ = session.step(period)
-        session.start(params, x + d0 * ux, v + d0 * uv, solver, start_time=t)
-        xp, vp, *_ = session.step(period)
+    for n in range(first_period, first_period + n_sample):
+        xr, vr = one_period(n, x, v)
+        xp, vp = one_period(n, x + d0 * ux, v + d0 * uv)
         dx, dv = xp - xr, vp - vr
         d = math.hypot(dx, dv)
         if not d > 0.0:
-            raise FloatingPointError(f"the two trajectories coincide after period {n_transient + i + 1} "
+            raise FloatingPointError(f"the two trajectories coincide after period {n + 1} "
                                      f"(d0 = {d0:g} lost in round-off)")
         total += math.log(d / d0)
         ux, uv = dx / d, dv / d
