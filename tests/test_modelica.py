@@ -1,18 +1,22 @@
-"""Checks of the Modelica package modelica/SpurGear.
+"""The Modelica package modelica/SpurGear in a Modelica compiler (rumoca).
 
-* every .mo file parses with pymoca's parser and every class flattens with
-  ``pymoca.tree.flatten`` (no CasADi back end is used anywhere);
-* layout (within clauses, package.order), documentation and experiment
-  annotations;
-* GearPairDimensionless, run through the evaluator of tests/modelica_eval.py
-  (which interprets the flattened expression tree), against an independent
-  hand-written scipy implementation of the seed equations, and against the
-  FMU build/SpurGearPair.fmu;
-* names, defaults, units and descriptions: Modelica model vs
-  fmu_build/modelDescription.xml;
-* GearPairTorsional reduces to GearPairDimensionless (normalisation).
+rumoca (pinned in requirements.txt) loads the package unchanged from
+``modelica/SpurGear/package.mo``; the tests
 
-Run with ``-s`` to see the measured disagreements.
+* validate every file and check the layout (within clauses, package.order),
+  documentation and experiment annotations;
+* flatten every model and check that it is balanced (as many equations as
+  unknowns);
+* simulate every study-point example and compare it with the FMU at that
+  point, and check its motion label (pysim's classifier on rumoca's Poincaré
+  points, with a Lyapunov exponent from rumoca runs) against the FMU's label
+  and the label written in the example's documentation;
+* compare the public interface of ``GearPairDimensionless`` (names, defaults,
+  units, descriptions) with ``fmu_build/modelDescription.xml``;
+* check that ``GearPairTorsional`` reduces to ``GearPairDimensionless`` and
+  that the ``Drivetrain`` conserves its mesh-force-free angular momentum.
+
+Run with ``-s`` to see the measured figures (lines starting with ``RUMOCA``).
 """
 
 from __future__ import annotations
@@ -25,349 +29,318 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
-import pymoca.ast as mast
-import pymoca.parser
+rm = pytest.importorskip("rumoca")
 
-from modelica_eval import (PACKAGE_DIR, FlatModel, annotation_value, find_class,
-                           flatten, iter_classes, load_package, mo_files)
+from pysim.analysis import analyse_point  # noqa: E402
+from pysim.classify import classify  # noqa: E402
+from pysim.impact import impact_type  # noqa: E402
+from pysim.lyapunov import benettin_lle  # noqa: E402
+from pysim.orbit import OrbitSettings, integrate_orbit, rows_at  # noqa: E402
+from pysim.params import GearParams  # noqa: E402
+from pysim.seed import STUDY_POINTS, TABLE2_ZETA, TABLE3_OMEGA  # noqa: E402
+from pysim.system import GearSystem  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-FMU_FILE = ROOT / "build" / "SpurGearPair.fmu"
+PACKAGE_DIR = ROOT / "modelica" / "SpurGear"
+PACKAGE_FILE = PACKAGE_DIR / "package.mo"
 MODEL_DESCRIPTION = ROOT / "fmu_build" / "modelDescription.xml"
 
-DEFAULTS = dict(zeta=0.02, Omega=0.7, Fm=0.1, Fah=0.2, a=0.116, b=0.414, eps=1.68, phi=0.0)
-N_PERIODS = 50
-#: Excitation frequencies compared at 1e-8.  They are chosen (and checked in
-#: test_compared_points_are_periodic) to give a motion from zero initial
-#: conditions that is insensitive to perturbations over 50 periods and settles
-#: on a periodic orbit; chaotic points cannot be compared pointwise.
+#: rumoca's explicit integrator: at these tolerances it follows the FMU's exact
+#: solver more closely than its BDF (measured 7e-10 against 2e-8 after 50 periods at Omega = 0.7).
+SOLVER = dict(solver="rk-like", rtol=1e-10, atol=1e-12)
+#: The labels' run: the study's transient and window.
+LABEL_ORBIT = OrbitSettings()
+#: Periods of the rumoca Lyapunov estimate (after the transient).
+LLE_PERIODS = 100
+#: Examples named after their study point: Omega<value> at zeta = 0.02, Zeta<value> at Omega = 0.7.
+STUDY_EXAMPLES = ("Omega0_7", "Omega0_9", "Omega1_219", "Omega1_3", "Omega1_442", "Zeta0", "Zeta0_01")
+#: Frequencies at which the run from zero initial conditions is not sensitive over 50 periods.
 COMPARE_OMEGAS = (0.5, 0.6, 0.7, 1.8)
-REL_TOL = 1e-8
-#: Integrator tolerance (rtol = atol) of the scipy runs.  With 1e-12 the
-#: DOP853 error at Omega = 0.6 is amplified to ~3e-8 of the extent during the
-#: transient (measured against the FMU's exact piecewise-linear solver); 1e-13
-#: brings it to ~6e-10.
-TOL = 1e-13
-#: Length of the run used to verify that the compared points are periodic.
-N_LONG = 200
+
+
+def config(**overrides) -> "rm.SimConfig":
+    return rm.SimConfig(**{**SOLVER, **overrides})
 
 
 @lru_cache(maxsize=None)
-def tree():
-    return load_package()
-
-
-def mesh_breaks(T: float, eps: float, n_periods: int) -> list[float]:
-    """Stiffness switch times n T and (n + eps - 1) T."""
-    out = []
-    for n in range(n_periods + 1):
-        out += [n * T, (n + eps - 1.0) * T]
-    return out
-
-
-# ---------------------------------------------------------------------------
-# Independent reference: the seed equations written out by hand.
-# ---------------------------------------------------------------------------
-
-def reference(Omega, n_periods=N_PERIODS, zeta=0.02, Fm=0.1, Fah=0.2, a=0.116, b=0.414,
-              eps=1.68, phi=0.0, X0=0.0, V0=0.0, tol=TOL):
-    """X'' + 2 zeta X' + k f(X) = Fm + Fah Omega^2 sin(Omega tau + phi).
-
-    Integrates interval by interval of constant stiffness and stops at every
-    contact boundary X = +-1.  Returns the Poincare points (X, V) at tau = n T
-    and the (X, V) extent of the trajectory.
-    """
-    T = 2.0 * math.pi / Omega
-    y = np.array([X0, V0], float)
-    points = [y.copy()]
-    lo, hi = y.copy(), y.copy()
-    for n in range(n_periods):
-        for k, t_from, t_to in ((1.0 + a, n * T, (n + eps - 1.0) * T),
-                                (1.0 - b, (n + eps - 1.0) * T, (n + 1) * T)):
-            t = t_from
-            while True:
-                X, V = y
-                # On a contact boundary the sign of V decides the side entered.
-                if abs(X - 1.0) < 1e-12:
-                    side = 1 if V > 0 else 0
-                elif abs(X + 1.0) < 1e-12:
-                    side = -1 if V < 0 else 0
-                else:
-                    side = 1 if X > 1.0 else (-1 if X < -1.0 else 0)
-
-                def rhs(tt, yy, k=k, side=side):
-                    f = yy[0] - side if side else 0.0
-                    return (yy[1], Fm + Fah * Omega**2 * math.sin(Omega * tt + phi)
-                            - k * f - 2.0 * zeta * yy[1])
-
-                events = []
-                if side >= 0:
-                    upper = lambda tt, yy: yy[0] - 1.0  # noqa: E731
-                    upper.terminal, upper.direction = True, (-1.0 if side == 1 else 1.0)
-                    events.append(upper)
-                if side <= 0:
-                    lower = lambda tt, yy: yy[0] + 1.0  # noqa: E731
-                    lower.terminal, lower.direction = True, (1.0 if side == -1 else -1.0)
-                    events.append(lower)
-                sol = solve_ivp(rhs, (t, t_to), y, method="DOP853", rtol=tol, atol=tol,
-                                events=events)
-                assert sol.status >= 0, sol.message
-                lo = np.minimum(lo, sol.y.min(axis=1))
-                hi = np.maximum(hi, sol.y.max(axis=1))
-                if sol.status == 1:
-                    te = min(ev[0] for ev in sol.t_events if len(ev))
-                    i = next(j for j, ev in enumerate(sol.t_events) if len(ev) and ev[0] == te)
-                    t, y = te, sol.y_events[i][0].copy()
-                    continue
-                y = sol.y[:, -1].copy()
-                break
-        points.append(y.copy())
-    return np.array(points), hi - lo
+def _session():
+    return rm.Session()
 
 
 @lru_cache(maxsize=None)
-def reference_run(Omega):
-    return reference(Omega)
+def _load(name: str):
+    return _session().load(str(PACKAGE_FILE), model=name)
 
 
-@lru_cache(maxsize=None)
-def modelica_run(Omega, n_periods=N_PERIODS, X0=0.0, tol=TOL, **params):
-    """Poincare points and result of GearPairDimensionless via modelica_eval."""
-    model = FlatModel(tree(), "SpurGear.GearPairDimensionless",
-                      parameters=dict(Omega=Omega, **params), start={"X": X0})
-    T = 2.0 * math.pi / Omega
-    eps = model.parameter_values["eps"]
-    res = model.simulate(n_periods * T, mesh_breaks(T, eps, n_periods), rtol=tol, atol=tol)
-    return np.array([res.at(n * T) for n in range(n_periods + 1)]), res
+def load(name: str):
+    """A class of the package compiled by rumoca (cached)."""
+    return _load(name if name.startswith("SpurGear") else f"SpurGear.{name}")
 
 
-def relative_disagreement(points, ref_points, size):
-    """max |difference| over the Poincare points, per component, / extent."""
-    return np.abs(np.asarray(points) - ref_points).max(axis=0) / size
+def poincare(result, period: float, periods) -> np.ndarray:
+    """``(X, V)`` of a rumoca result at ``tau = n T`` (rows selected by time, like pysim's ME driver)."""
+    index = rows_at(result.time, np.asarray(periods) * period)
+    return np.column_stack((np.asarray(result["X"])[index], np.asarray(result["V"])[index]))
 
 
-# ---------------------------------------------------------------------------
-# Parsing, flattening, layout, documentation
-# ---------------------------------------------------------------------------
+def study_point(example: str) -> GearParams:
+    """The parameters an example's name stands for."""
+    match = re.fullmatch(r"(Omega|Zeta)(\d+(?:_\d+)?)", example)
+    value = float(match.group(2).replace("_", "."))
+    if match.group(1) == "Omega":
+        return GearParams(Omega=value, zeta=TABLE2_ZETA)
+    return GearParams(Omega=TABLE3_OMEGA, zeta=value)
 
-def test_every_file_parses_and_is_placed_correctly():
+
+def mo_files() -> list[Path]:
+    return sorted(PACKAGE_DIR.rglob("*.mo"))
+
+
+def class_kind(path: Path) -> tuple[str, str]:
+    """``(keyword, name)`` of the class a file defines, e.g. ``("model", "Inertia")``."""
+    code = re.sub(r'"(?:\\.|[^"\\])*"', '""', path.read_text())
+    match = re.search(r"^\s*(?:partial\s+)?(?:(?:final|encapsulated)\s+)*"
+                      r"(model|block|connector|package|type|record|function)\s+(\w+)", code, re.M)
+    assert match, f"{path}: no class definition"
+    return match.group(1), match.group(2)
+
+
+def dotted(path: Path) -> str:
+    rel = path.relative_to(PACKAGE_DIR.parent)
+    parts = rel.parts[:-1] if path.name == "package.mo" else (*rel.parts[:-1], path.stem)
+    return ".".join(parts)
+
+
+def models() -> list[str]:
+    return [dotted(p) for p in mo_files() if class_kind(p)[0] in ("model", "block")
+            and not re.search(r"^\s*partial\s", p.read_text(), re.M)]
+
+
+def annotation_number(path: Path, key: str) -> float:
+    match = re.search(rf"experiment\([^)]*\b{key}\s*=\s*([-+0-9.eE]+)", path.read_text())
+    assert match, f"{path}: no experiment {key}"
+    return float(match.group(1))
+
+
+def documented_label(example: str) -> str:
+    text = (PACKAGE_DIR / "Examples" / f"{example}.mo").read_text()
+    match = re.search(r"Computed label:</b> <code>([^<]+)</code>", text)
+    assert match, f"{example}: no computed label in its documentation"
+    return match.group(1)
+
+
+# ------------------------------------------------------------ files, layout, documentation
+
+
+def test_rumoca_is_the_pinned_version():
+    pinned = re.search(r"^rumoca==(\S+)$", (ROOT / "requirements.txt").read_text(), re.M)
+    assert pinned and rm.version() == pinned.group(1)
+
+
+def test_every_file_validates_and_is_placed_correctly():
     files = mo_files()
-    assert len(files) >= 15
+    assert len(files) >= 20
     for path in files:
-        text = path.read_text()
-        parsed = pymoca.parser.parse(text)      # raises ModelicaSyntaxError
-        rel = path.relative_to(PACKAGE_DIR.parent)
-        pkg = ".".join(rel.parts[:-1])
-        within = re.search(r"^\s*within\s*([\w.]*)\s*;", text, re.M)
-        assert within, f"{rel}: no within clause"
-        name = rel.parts[-2] if path.name == "package.mo" else path.stem
-        expected_within = ".".join(rel.parts[:-2]) if path.name == "package.mo" else pkg
-        assert within.group(1) == expected_within, f"{rel}: within {within.group(1)}"
-        node = parsed
-        for part in (expected_within.split(".") if expected_within else []):
-            node = node.classes[part]
-        assert name in node.classes, f"{rel} does not define {name}"
+        diagnostics = [d for d in rm.validate(str(path)) if d.level == "error"]
+        assert not diagnostics, f"{path}: {diagnostics[0].message}"
+        within = re.search(r"^\s*within\s*([\w.]*)\s*;", path.read_text(), re.M)
+        assert within, f"{path}: no within clause"
+        name = dotted(path)
+        assert within.group(1) == name.rpartition(".")[0], f"{path}: within {within.group(1)}"
+        assert class_kind(path)[1] == name.rpartition(".")[2], f"{path} does not define {name}"
+
+
+def test_the_validator_rejects_a_broken_file():
+    broken = rm.validate_source("within SpurGear; model Broken Real x; equation der(x) = ; end Broken;")
+    assert any(d.level == "error" for d in broken)
 
 
 def test_package_order_lists_every_class():
     for order in PACKAGE_DIR.rglob("package.order"):
-        pkg_dir = order.parent
         listed = order.read_text().split()
-        dotted = ".".join(pkg_dir.relative_to(PACKAGE_DIR.parent).parts)
-        pkg = find_class(tree(), dotted)
-        present = set(pkg.classes) | {n for n, s in pkg.symbols.items() if "constant" in s.prefixes}
+        present = {p.stem for p in order.parent.glob("*.mo") if p.name != "package.mo"}
+        present |= {d.name for d in order.parent.iterdir() if (d / "package.mo").is_file()}
+        present |= set(re.findall(r"^\s*constant\s+\w+\s+(\w+)", (order.parent / "package.mo").read_text(), re.M))
         assert sorted(listed) == sorted(present), f"{order}: {listed} vs {sorted(present)}"
-        for child in pkg_dir.iterdir():
-            if child.suffix == ".mo" and child.name != "package.mo":
-                assert child.stem in listed, f"{child} missing from {order}"
-            if child.is_dir():
-                assert child.name in listed, f"{child} missing from {order}"
-
-
-def _all_classes():
-    return [(n, c) for n, c in iter_classes(tree()) if n.startswith("SpurGear")]
-
-
-def test_every_model_and_connector_flattens():
-    flattened = []
-    for name, cls in _all_classes():
-        if cls.type in ("model", "block", "connector") and not cls.partial:
-            flat = flatten(tree(), name)
-            assert flat.symbols, name
-            flattened.append(name)
-    assert "SpurGear.GearPairDimensionless" in flattened
-    assert "SpurGear.GearPairTorsional" in flattened
-    assert len(flattened) >= 15
 
 
 def test_every_class_is_documented():
-    for name, cls in _all_classes():
-        if cls.is_short_class_definition or cls.type == "type":
+    for path in mo_files():
+        if class_kind(path)[0] == "type":
             continue
-        info = annotation_value(cls, "Documentation", "info")
-        assert isinstance(info, str) and len(info) > 40, f"{name}: no Documentation(info)"
+        info = re.search(r'Documentation\(info\s*=\s*"((?:\\.|[^"\\])*)"', path.read_text())
+        assert info and len(info.group(1)) > 40, f"{path}: no Documentation(info)"
 
 
 def test_no_noevent_hides_discontinuities():
     for path in mo_files():
-        code = re.sub(r'"(?:\\.|[^"\\])*"', '""', path.read_text())   # drop strings
+        code = re.sub(r'"(?:\\.|[^"\\])*"', '""', path.read_text())
         assert "noEvent" not in code, path
 
 
-def test_discontinuities_are_event_generating():
-    """Stiffness: floor() and a time-only relation; contact: two state relations."""
-    model = FlatModel(tree(), "SpurGear.GearPairDimensionless")
-    kinds = sorted((n.kind, n.op, sd) for n, sd in zip(model.nodes, model._state_dep))
-    assert kinds == [("fun", "floor", False), ("rel", "<", False),
-                     ("rel", "<", True), ("rel", ">", True)]
-    assert model.states == ["X", "V"]
-    # The stiffness phase: k = 1 + a on [0, (eps-1) T), 1 - b on [(eps-1) T, T).
-    T = 2 * math.pi / 0.7
-    for tau, k in ((0.0, 1.116), (0.679 * T, 1.116), (0.681 * T, 0.586), (0.999 * T, 0.586),
-                   (1.0001 * T, 1.116), (7.5 * T, 1.116), (7.9 * T, 0.586)):
-        R = [0.0] * len(model.nodes)
-        for _ in range(3):
-            R = [float(v) for v in model._live(tau, np.zeros(2), R)]
-        assert model.variables(tau, np.zeros(2), R)["k"] == pytest.approx(k, abs=1e-15), tau
-    # Dead zone and contact flag.
-    for X, f, c in ((1.5, 0.5, 1), (1.0, 0.0, 0), (0.3, 0.0, 0), (-1.0, 0.0, 0), (-2.0, -1.0, -1)):
-        y = np.array([X, 0.0])
-        R = [0.0] * len(model.nodes)
-        for _ in range(3):
-            R = [float(v) for v in model._live(0.1, y, R)]
-        v = model.variables(0.1, y, R)
-        assert (v["f"], v["contact"], v["Fmesh"]) == (pytest.approx(f), c, pytest.approx(1.116 * f))
+# ------------------------------------------------------------ structure
 
 
-SEED_POINTS = {
-    "Omega0_7_Period1": (0.7, 0.02),
-    "Omega0_9_Period4": (0.9, 0.02),
-    "Omega1_219_Chaos": (1.219, 0.02),
-    "Omega1_3_Period3": (1.3, 0.02),
-    "Omega1_442_Period6": (1.442, 0.02),
-    "Zeta0_Chaos": (0.7, 0.0),
-    "Zeta0_01_Period3": (0.7, 0.01),
-    "ImpactStates_Omega0_7": (0.7, 0.02),
-}
+def test_every_model_is_balanced():
+    names = models()
+    assert len(names) >= 15
+    lines = []
+    for name in names:
+        structure = load(name).structure()
+        lines.append(f"{name}: {structure.n_states} states, {structure.n_equations} equations, "
+                     f"{structure.n_unknowns} unknowns")
+        assert structure.is_balanced, lines[-1]
+    print("\nRUMOCA structure:\n  " + "\n  ".join(lines))
+    # the states the physics needs: X, V; two rotors; two rotors and the load inertia
+    assert load("GearPairDimensionless").structure().n_states == 2
+    assert load("GearPairTorsional").structure().n_states == 4
+    assert load("Examples.Drivetrain").structure().n_states == 6
 
 
-@pytest.mark.parametrize("name", sorted(SEED_POINTS))
-def test_examples_are_the_seed_study_points(name):
-    full = f"SpurGear.Examples.{name}"
-    flat = flatten(tree(), full)
-    Omega, zeta = SEED_POINTS[name]
-    assert flat.symbols["Omega"].value.value == pytest.approx(Omega)
-    assert flat.symbols["zeta"].value.value == pytest.approx(zeta)
-    for p in ("Fm", "Fah", "a", "b", "eps", "phi"):
-        assert flat.symbols[p].value.value == pytest.approx(DEFAULTS[p]), p
-    cls = find_class(tree(), full)
-    stop = annotation_value(cls, "experiment", "StopTime")
-    interval = annotation_value(cls, "experiment", "Interval")
-    tol = annotation_value(cls, "experiment", "Tolerance")
-    assert tol is not None and tol <= 1e-8
-    T = 2 * math.pi / Omega
-    # Whole number of excitation periods, 50 output points per period.
+def test_stiffness_switches_and_contacts_are_located_events():
+    """Every change of k lies on n T or (n + eps - 1) T, every contact change on X = +-1."""
+    params = GearParams(Omega=1.3)
+    T = params.period
+    result = load("GearPairDimensionless").simulate(t=(0, 6 * T), dt=T / 7, config=config(),
+                                                    params={"Omega": params.Omega})
+    t, x, k = np.asarray(result.time), np.asarray(result["X"]), np.asarray(result["k"])
+    contact = np.asarray(result["contact"])
+    switches = np.nonzero(np.diff(k))[0]
+    assert len(switches) >= 11
+    for i in switches:
+        phase = t[i + 1] / T - math.floor(t[i + 1] / T + 1e-9)
+        assert min(abs(phase), abs(phase - (params.eps - 1)), abs(phase - 1)) < 1e-9, t[i + 1] / T
+        assert t[i + 1] - t[i] < 1e-9 * T, "a stiffness switch between output points was not located as an event"
+        expected = params.stiffness(t[i + 1] + 1e-9 * T)
+        assert k[i + 1] == pytest.approx(expected, abs=1e-15)
+    crossings = np.nonzero(np.diff(contact))[0]
+    assert len(crossings) >= 4
+    for i in crossings:
+        assert abs(abs(x[i + 1]) - 1.0) < 1e-8, x[i + 1]
+
+
+# ------------------------------------------------------------ examples at the seed's study points
+
+
+def test_examples_are_the_seed_study_points():
+    examples = {p.stem for p in (PACKAGE_DIR / "Examples").glob("*.mo") if p.name != "package.mo"}
+    assert set(STUDY_EXAMPLES) | {"ImpactStates_Omega0_7", "TorsionalStudyPoint", "Drivetrain"} == examples
+    for param, value, _, _ in STUDY_POINTS:
+        assert f"{'Omega' if param == 'Omega' else 'Zeta'}{value:g}".replace(".", "_") in STUDY_EXAMPLES
+
+
+@pytest.mark.parametrize("example", STUDY_EXAMPLES)
+def test_example_parameters_and_experiment(example):
+    model = load(f"Examples.{example}")
+    expected = study_point(example)
+    for name, value in expected.as_dict().items():
+        assert model.parameters[name].value == pytest.approx(value, abs=1e-15), name
+    path = PACKAGE_DIR / "Examples" / f"{example}.mo"
+    T = expected.period
+    stop, interval = annotation_number(path, "StopTime"), annotation_number(path, "Interval")
+    assert annotation_number(path, "Tolerance") <= 1e-8
     assert stop / T == pytest.approx(round(stop / T), abs=1e-6) and round(stop / T) >= 100
     assert T / interval == pytest.approx(50, abs=1e-6)
 
 
-def test_other_examples_have_experiments():
-    for name in ("TorsionalStudyPoint", "Drivetrain"):
-        cls = find_class(tree(), f"SpurGear.Examples.{name}")
-        for key in ("StopTime", "Interval", "Tolerance"):
-            assert annotation_value(cls, "experiment", key) > 0, (name, key)
-    assert set(SEED_POINTS) | {"TorsionalStudyPoint", "Drivetrain"} == \
-        set(find_class(tree(), "SpurGear.Examples").classes)
-
-
-# ---------------------------------------------------------------------------
-# Modelica model vs hand-written reference vs FMU
-# ---------------------------------------------------------------------------
-
-@pytest.mark.parametrize("Omega", COMPARE_OMEGAS)
-def test_compared_points_are_periodic(Omega):
-    """Perturbations do not grow and the motion settles on a periodic orbit."""
-    # A looser tolerance is enough here (the perturbation is 1e-7) and faster.
-    points, _ = modelica_run(Omega, N_LONG, tol=1e-10)
-    perturbed, _ = modelica_run(Omega, N_PERIODS, X0=1e-7, tol=1e-10)
-    growth = np.abs(perturbed[N_PERIODS] - points[N_PERIODS]).max() / 1e-7
-    periods = [p for p in range(1, 9)
-               if np.abs(points[-1] - points[-1 - p]).max() < 1e-6
-               and np.abs(points[-2] - points[-2 - p]).max() < 1e-6]
-    print(f"\nOmega={Omega}: perturbation growth over {N_PERIODS} periods {growth:.3g}, "
-          f"period after {N_LONG} periods: {periods[0] if periods else None}")
-    assert growth < 100, "sensitive to perturbations: cannot be compared pointwise"
-    assert periods, "Poincare points are not periodic with period <= 8"
+@pytest.mark.parametrize("example", STUDY_EXAMPLES)
+def test_example_follows_the_fmu_over_the_first_periods(example):
+    """Before chaotic transients amplify the integrators' differences (10 periods)."""
+    params, n = study_point(example), 10
+    T = params.period
+    result = load(f"Examples.{example}").simulate(t=(0, n * T), dt=T / 50, config=config())
+    fmu = integrate_orbit(GearSystem(params, orbit=OrbitSettings(0, n))).poincare
+    err = np.abs(poincare(result, T, range(1, n + 1)) - fmu).max()
+    print(f"\nRUMOCA {example}: max |rumoca - FMU| over {n} Poincaré points {err:.1e}")
+    assert err < 1e-6
 
 
 @pytest.mark.parametrize("Omega", COMPARE_OMEGAS)
-def test_modelica_matches_reference(Omega, record_property):
-    ref_points, size = reference_run(Omega)
-    points, res = modelica_run(Omega)
-    rel = relative_disagreement(points, ref_points, size)
-    final = np.abs(points[-1] - ref_points[-1]) / size
-    print(f"\nModelica vs reference, Omega={Omega}: max over {N_PERIODS} Poincare points "
-          f"X {rel[0]:.2e}, V {rel[1]:.2e}; at {N_PERIODS} T X {final[0]:.2e}, V {final[1]:.2e} "
-          f"(extent X {size[0]:.3f}, V {size[1]:.3f}; {res.n_events} contact events)")
-    record_property(f"modelica_vs_reference_{Omega}", rel.tolist())
-    assert res.n_events > N_PERIODS          # impacting motion: events were exercised
-    assert rel.max() < REL_TOL
+def test_dimensionless_model_matches_the_fmu_over_50_periods(Omega):
+    params, n = GearParams(Omega=Omega), 50
+    T = params.period
+    result = load("GearPairDimensionless").simulate(t=(0, n * T), dt=T / 50, config=config(rtol=1e-13, atol=1e-15),
+                                                    params={"Omega": Omega})
+    fmu = integrate_orbit(GearSystem(params, orbit=OrbitSettings(0, n))).poincare
+    x = np.asarray(result["X"])
+    size = np.ptp(x)
+    rel = np.abs(poincare(result, T, range(1, n + 1)) - fmu).max() / size
+    contacts = np.count_nonzero(np.diff(np.asarray(result["contact"])))
+    print(f"\nRUMOCA Omega={Omega}: max |rumoca - FMU| / X extent over {n} periods {rel:.1e} ({contacts} contact changes)")
+    assert contacts > n           # impacting motion: the events were exercised
+    assert rel < 1e-8
 
 
 def test_comparison_detects_a_small_model_change():
-    """Negative control: the reference and the evaluator run the same arithmetic
-    in the same order (so they agree to the last bit); a phase change of 1e-6
-    rad must still show up far above REL_TOL."""
-    ref_points, size = reference_run(0.7)
-    points, _ = modelica_run(0.7, 10, phi=1e-6)
-    rel = relative_disagreement(points, ref_points[:11], size)
-    print(f"\nphi = 1e-6 vs phi = 0 after 10 periods: X {rel[0]:.2e}, V {rel[1]:.2e}")
-    assert rel.max() > 100 * REL_TOL
+    """Negative control: a phase change of 1e-6 rad shows far above the tolerance above."""
+    params, n = GearParams(Omega=0.7), 10
+    T = params.period
+    result = load("GearPairDimensionless").simulate(t=(0, n * T), dt=T / 50, config=config(), params={"phi": 1e-6})
+    fmu = integrate_orbit(GearSystem(params, orbit=OrbitSettings(0, n))).poincare
+    assert np.abs(poincare(result, T, range(1, n + 1)) - fmu).max() > 1e-6
 
 
-@pytest.fixture(scope="module")
-def fmu():
-    if not FMU_FILE.is_file():
-        pytest.skip(f"{FMU_FILE} not built (make fmu builds it; make test does so first)")
-    return str(FMU_FILE)
+def _rumoca_label(example: str):
+    """pysim's classifier on rumoca's Poincaré points; the LLE from rumoca runs when there is no period."""
+    params = study_point(example)
+    T, model = params.period, load(f"Examples.{example}")
+    n_tr, n_s = LABEL_ORBIT.n_transient, LABEL_ORBIT.n_sample
+    result = model.simulate(t=(0, (n_tr + n_s) * T), dt=T, config=config())
+    points = poincare(result, T, range(n_tr + 1, n_tr + n_s + 1))
+    x, t = np.asarray(result["X"]), np.asarray(result.time)
+    window = x[t >= n_tr * T]
+    motion = classify(points, None, scale=window.max() - window.min())
+    lle = None
+    if motion.period is None:
+        def one_period(n, x0, v0):
+            run = model.simulate(t=(n * T, (n + 1) * T), dt=T, config=config(), start={"X": x0, "V": v0})
+            return float(run["X"][-1]), float(run["V"][-1])
+
+        x0, v0 = poincare(result, T, [n_tr])[0]
+        lle = benettin_lle(one_period, x0, v0, n_tr, LLE_PERIODS, T)
+        motion = classify(points, lle, scale=window.max() - window.min())
+    return motion, points, lle
 
 
-@pytest.mark.parametrize("Omega", COMPARE_OMEGAS)
-def test_fmu_matches_modelica_and_reference(Omega, fmu, record_property):
-    from fmpy import simulate_fmu
-
-    T = 2.0 * math.pi / Omega
-    out = simulate_fmu(fmu, fmi_type="CoSimulation", start_values={"Omega": Omega},
-                       stop_time=N_PERIODS * T, output_interval=T, output=["X", "V"])
-    assert len(out) == N_PERIODS + 1
-    assert out["time"][-1] == pytest.approx(N_PERIODS * T, rel=1e-12)
-    fmu_points = np.column_stack([out["X"], out["V"]])
-    ref_points, size = reference_run(Omega)
-    points = modelica_run(Omega)[0]
-    rel_ref = relative_disagreement(fmu_points, ref_points, size)
-    rel_mo = relative_disagreement(fmu_points, points, size)
-    print(f"\nFMU vs reference, Omega={Omega}: X {rel_ref[0]:.2e}, V {rel_ref[1]:.2e}; "
-          f"FMU vs Modelica: X {rel_mo[0]:.2e}, V {rel_mo[1]:.2e}")
-    record_property(f"fmu_vs_reference_{Omega}", rel_ref.tolist())
-    record_property(f"fmu_vs_modelica_{Omega}", rel_mo.tolist())
-    assert rel_ref.max() < REL_TOL
-    assert rel_mo.max() < REL_TOL
+@pytest.mark.parametrize("example", STUDY_EXAMPLES)
+def test_example_label_through_rumoca(example):
+    motion, points, lle = _rumoca_label(example)
+    fmu = analyse_point(GearSystem(study_point(example), orbit=LABEL_ORBIT))
+    detail = ""
+    if motion.period and fmu.motion.period == motion.period:
+        n = motion.period
+        distance = np.linalg.norm(points[-n:, None, :] - fmu.orbit.poincare[None, -n:, :], axis=2).min(axis=1).max()
+        detail = f"; its cycle lies within {distance:.1e} of the FMU's"
+        assert distance < 1e-5
+    print(f"\nRUMOCA {example}: label {motion.label} (LLE {'n/a' if lle is None else f'{lle:.4f}'}; FMU "
+          f"{fmu.label}, LLE {fmu.orbit.lle:.4f}){detail}")
+    assert motion.label == fmu.label
+    assert motion.label == documented_label(example)
 
 
-# ---------------------------------------------------------------------------
-# Interface: Modelica model vs fmu_build/modelDescription.xml
-# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("x0, v0", [(-1.5, 0.5), (0.0, -0.5)])
+def test_impact_states_example_types_like_pysim(x0, v0):
+    path = PACKAGE_DIR / "Examples" / "ImpactStates_Omega0_7.mo"
+    model = load("Examples.ImpactStates_Omega0_7")
+    params = GearParams()
+    T = params.period
+    n_transient = round(model.parameters["tTransient"].value / T)
+    n_total = round(annotation_number(path, "StopTime") / T)
+    result = model.simulate(t=(0, n_total * T), dt=T / 50, config=config(), params={"X0": x0, "V0": v0})
+    orbit = integrate_orbit(GearSystem(params, orbit=OrbitSettings(n_transient, n_total - n_transient)), x0, v0)
+    names = {1: "I", 2: "II", 3: "III"}
+    assert names[int(np.asarray(result["impactType"])[-1])] == impact_type(orbit.x_min, orbit.x_max)
+    assert float(np.asarray(result["Xmin"])[-1]) == pytest.approx(orbit.x_min, abs=1e-6)
+    assert float(np.asarray(result["Xmax"])[-1]) == pytest.approx(orbit.x_max, abs=1e-6)
 
-def _xml_variables():
-    if not MODEL_DESCRIPTION.is_file():
-        pytest.skip(f"{MODEL_DESCRIPTION} does not exist yet")
+
+# ------------------------------------------------------------ interface vs modelDescription.xml
+
+
+def _xml_variables() -> dict[str, dict]:
     root = ET.parse(MODEL_DESCRIPTION).getroot()
-    types = {}
-    for td in root.iter("SimpleType"):
-        for child in td:
-            types[td.get("name")] = child.attrib
+    types = {td.get("name"): next(iter(td)).attrib for td in root.iter("SimpleType")}
     out = {}
     for sv in root.iter("ScalarVariable"):
         typ = next(iter(sv))
@@ -377,103 +350,93 @@ def _xml_variables():
     return out
 
 
-def _norm(text):
-    return " ".join((text or "").split())
+def _literal(expr):
+    """The value of a literal in rumoca's flat model (``fixed`` comes as a one-element list)."""
+    if isinstance(expr, list):
+        return expr[0] if len(expr) == 1 else expr
+    return None if not expr else next(iter(expr["Literal"]["value"].values()))
 
 
 def test_modelica_variables_match_model_description():
     xml = _xml_variables()
-    flat = flatten(tree(), "SpurGear.GearPairDimensionless")
-    public = {n: s for n, s in flat.symbols.items()
-              if s.visibility == mast.Visibility.PUBLIC}
-    assert set(public) == {"zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi",
-                           "X", "V", "k", "f", "Fmesh", "contact"}
-    for name, sym in public.items():
+    flat = load("GearPairDimensionless").to_dict("flat")["variables"]
+    public = {n: v for n, v in flat.items() if not v["is_protected"]}
+    assert set(public) == {"zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi", "X", "V", "k", "f", "Fmesh",
+                           "contact"}
+    defaults = GearParams().as_dict()
+    for name, var in public.items():
         assert name in xml, f"{name} missing in modelDescription.xml"
-        var = xml[name]
-        assert _norm(var.get("description")) == _norm(sym.comment), \
-            f"{name}: description {var.get('description')!r} vs Modelica {sym.comment!r}"
-        mtype = sym.type.name if hasattr(sym.type, "name") else str(sym.type)
-        assert var["type"] == mtype, name
-        unit = sym.unit.value if isinstance(sym.unit, mast.Primary) else sym.unit
-        if mtype == "Real":
-            assert var.get("t_unit") == unit, f"{name}: unit {var.get('t_unit')} vs {unit}"
-        if "parameter" in sym.prefixes:
-            assert var["causality"] == "parameter", name
-            assert float(var["t_start"]) == pytest.approx(sym.value.value, abs=0, rel=1e-15), name
-            assert float(var["t_start"]) == pytest.approx(DEFAULTS[name], abs=0, rel=1e-15), name
-        elif "output" in sym.prefixes:
-            assert var["causality"] == "output", name
-        else:                                   # the states X, V
-            assert var["causality"] == "local" and var.get("initial") == "exact", name
-            assert float(var["t_start"]) == sym.start.value == 0, name
-            assert sym.fixed.value is True, name
-    fmu_only = sorted(set(xml) - set(public))
-    print(f"\nFMU-only variables (not in the Modelica model): {fmu_only}")
+        fmu = xml[name]
+        assert " ".join(fmu.get("description", "").split()) == " ".join(var["description"].split()), name
+        if fmu["type"] == "Real":
+            assert fmu.get("t_unit") == var["unit"], f"{name}: unit {fmu.get('t_unit')} vs {var['unit']}"
+        if "Parameter" in var["variability"]:
+            assert fmu["causality"] == "parameter", name
+            assert float(fmu["t_start"]) == _literal(var["binding"]) == defaults[name], name
+        elif var["causality"] != "Empty":
+            assert fmu["causality"] == "output", name
+        else:  # the states X, V
+            assert fmu["causality"] == "local" and fmu.get("initial") == "exact", name
+            assert float(fmu["t_start"]) == _literal(var["start"]) == 0, name
+            assert _literal(var["fixed"]) is True, name
 
 
-# ---------------------------------------------------------------------------
-# Normalisation: GearPairTorsional reduces to GearPairDimensionless
-# ---------------------------------------------------------------------------
+# ------------------------------------------------------------ physical models
+
 
 PHYSICAL = dict(J1=0.043, J2=0.17, r1=0.037, r2=0.092, k_mean=3.3e8, b_half=3.7e-5)
 
 
 def test_torsional_model_normalises_to_dimensionless_model():
-    Omega, zeta, phi, n_periods = 0.6, 0.025, 0.4, 20
-    params = dict(PHYSICAL, Omega_d=Omega, zeta_d=zeta, phi_d=phi, Fm_d=0.12, Fah_d=0.17)
-    phys = FlatModel(tree(), "SpurGear.Examples.TorsionalStudyPoint", parameters=params)
-    p = phys.parameter_values
+    point = dict(Omega=0.6, zeta=0.025, phi=0.4, Fm=0.12, Fah=0.17)
+    n = 20
     me = 1.0 / (PHYSICAL["r1"] ** 2 / PHYSICAL["J1"] + PHYSICAL["r2"] ** 2 / PHYSICAL["J2"])
     wn = math.sqrt(PHYSICAL["k_mean"] / me)
-    # The gear pair's own final parameters reproduce the dimensionless point.
-    assert p["pair.me"] == pytest.approx(me, rel=1e-14)
-    assert p["pair.omega_n"] == pytest.approx(wn, rel=1e-14)
-    assert p["pair.zeta"] == pytest.approx(zeta, rel=1e-14)
-    assert p["pair.Omega"] == pytest.approx(Omega, rel=1e-14)
-    assert p["pair.Fah"] == pytest.approx(0.17, rel=1e-14)
-
-    bh, r1, r2 = PHYSICAL["b_half"], PHYSICAL["r1"], PHYSICAL["r2"]
-    Tm = 2 * math.pi / p["pair.omega_h"]
-    scale = {"pair.theta1": bh / r1, "pair.theta2": bh / r2,
-             "pair.w1": bh * wn / r1, "pair.w2": bh * wn / r2}
-    atol = np.array([1e-12 * scale[n] for n in phys.states])
-    res = phys.simulate(n_periods * Tm, mesh_breaks(Tm, p["pair.eps"], n_periods),
-                        rtol=1e-12, atol=atol)
-
-    dim_points, dim_res = modelica_run(Omega, n_periods=n_periods, zeta=zeta, phi=phi,
-                                       Fm=0.12, Fah=0.17)
-    XV = []
-    for n in range(n_periods + 1):
-        y = res.at(n * Tm)
-        R = phys._modes(n * Tm, (n + 0.5) * Tm, y, [0.0] * len(phys.nodes))
-        v = phys.variables(n * Tm, y, R)
-        XV.append((v["pair.x"] / bh, v["pair.v"] / (bh * wn)))
-        assert v["X"] == pytest.approx(v["pair.x"] / bh, rel=1e-15)
-        assert v["tau"] == pytest.approx(wn * n * Tm, rel=1e-15)
-    XV = np.array(XV)
-    assert XV[0] == pytest.approx([0.0, 0.0], abs=1e-14)
-    size = np.ptp(dim_res.y, axis=0)
-    rel = relative_disagreement(XV, dim_points, size)
-    print(f"\nTorsional (x/bh, v/(bh omega_n)) vs dimensionless over {n_periods} periods: "
-          f"X {rel[0]:.2e}, V {rel[1]:.2e}; contact events {res.n_events} vs {dim_res.n_events}")
-    assert res.n_events == dim_res.n_events
-    assert rel.max() < 1e-8
-    # No rigid-body drift: the zero-momentum start keeps the angles of order bh/rb.
-    assert np.abs(res.state("pair.theta1")).max() < 100 * bh / r1
+    T = 2 * math.pi / point["Omega"]
+    Tm = T / wn
+    tight = config(rtol=1e-12, atol=1e-14)
+    phys = load("Examples.TorsionalStudyPoint").simulate(
+        t=(0, n * Tm), dt=Tm / 50, config=tight, params=dict(PHYSICAL, **{f"{k}_d": v for k, v in point.items()}))
+    dim = load("GearPairDimensionless").simulate(t=(0, n * T), dt=T / 50, config=tight, params=point)
+    rows = rows_at(phys.time, np.arange(n + 1) * Tm)
+    tau = np.asarray(phys["tau"])[rows]
+    x = np.asarray(phys["X"])[rows]
+    v = np.asarray(phys["pair.v"])[rows] / (PHYSICAL["b_half"] * wn)
+    ref = poincare(dim, T, range(n + 1))
+    err = max(np.abs(x - ref[:, 0]).max(), np.abs(v - ref[:, 1]).max())
+    contacts = (np.count_nonzero(np.diff(np.asarray(phys["pair.contact"]))),
+                np.count_nonzero(np.diff(np.asarray(dim["contact"]))))
+    print(f"\nRUMOCA torsional (x/bh, v/(bh omega_n)) vs dimensionless over {n} periods: {err:.1e}; "
+          f"contact changes {contacts[0]} vs {contacts[1]}")
+    assert np.abs(tau - np.arange(n + 1) * T).max() < 1e-9 * n * T
+    assert contacts[0] == contacts[1] > n
+    assert err < 1e-8
+    # no rigid-body drift: the zero-momentum start keeps the angles of order bh/rb
+    assert np.abs(np.asarray(phys["pair.theta1"])).max() < 100 * PHYSICAL["b_half"] / PHYSICAL["r1"]
 
 
-def test_drivetrain_example_runs():
-    model = FlatModel(tree(), "SpurGear.Examples.Drivetrain")
-    p = model.parameter_values
-    Tm = 2 * math.pi / p["gears.omega_h"]
-    n = 40
-    res = model.simulate(n * Tm, mesh_breaks(Tm, p["gears.eps"], n), rtol=1e-10, atol=1e-12)
-    assert np.all(np.isfinite(res.y))
-    assert res.n_events > 0                      # the backlash is crossed
-    y = res.y[-1]
-    R = model._modes(n * Tm, (n + 0.5) * Tm, y, [0.0] * len(model.nodes))
-    v = model.variables(n * Tm, y, R)
-    # Kinematics through the gear pair: rb1 w1 = rb2 w2 up to the mesh deflection rate.
-    assert abs(p["gears.rb1"] * v["gears.w1"] - p["gears.rb2"] * v["gears.w2"]) < 1.0
-    assert v["gears.contact"] in (-1, 0, 1)
+@pytest.mark.parametrize("load_torque", [None, 35.0])
+def test_drivetrain_angular_momentum_balance(load_torque):
+    """rb2 I1 w1 + rb1 (I2 w2 + J wL) changes at the rate rb2 T1 - rb1 T2, whatever the mesh force does.
+
+    The mesh force (with its impacts) and the shaft torque cancel from this
+    combination, so it is zero at all times with the example's balanced
+    torques and grows linearly with unbalanced ones.
+    """
+    model = load("Examples.Drivetrain")
+    p = {n: model.parameters[n].value for n in model.parameters.names}
+    T1, T2 = p["T1"], p["T2"] if load_torque is None else load_torque
+    stop = annotation_number(PACKAGE_DIR / "Examples" / "Drivetrain.mo", "StopTime")
+    result = model.simulate(t=(0, stop), dt=1e-5, config=config(rtol=1e-8, atol=1e-10),
+                            params={} if load_torque is None else {"T2": load_torque})
+    w1, w2, wl = (np.asarray(result[n]) for n in ("gears.w1", "gears.w2", "loadInertia.w"))
+    t = np.asarray(result.time)
+    momentum = p["gears.rb2"] * p["gears.I1"] * w1 + p["gears.rb1"] * (p["gears.I2"] * w2 + p["loadInertia.J"] * wl)
+    expected = (p["gears.rb2"] * T1 - p["gears.rb1"] * T2) * t
+    scale = p["gears.rb2"] * p["gears.I1"] * np.abs(w1).max()
+    contacts = np.count_nonzero(np.diff(np.asarray(result["gears.contact"])))
+    error = np.abs(momentum - expected).max() / scale
+    print(f"\nRUMOCA drivetrain (T2 = {T2:g}): |balance error| / scale {error:.1e}; {contacts} contact changes, "
+          f"max |Fmesh| {np.abs(np.asarray(result['gears.Fmesh'])).max():.3g} N")
+    assert contacts > 10 and np.all(np.isfinite(w1))
+    assert error < 1e-9

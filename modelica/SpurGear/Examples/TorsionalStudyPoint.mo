@@ -1,9 +1,9 @@
 within SpurGear.Examples;
 model TorsionalStudyPoint "Physical gear pair with constant torques, parameterised from a dimensionless study point"
   import SI = SpurGear.Units;
-  // The names below deliberately differ from the parameter names of GearPairTorsional:
-  // pymoca 0.12 looks up names in a component modifier in the component's own
-  // scope first, so "pair(I1 = I1)" would become a self-reference there.
+  // The names below deliberately differ from the parameter names of GearPairTorsional,
+  // so that no modifier reads like a self-reference ("pair(I1 = I1)"), which some
+  // tools resolve in the component's own scope.
   parameter Real zeta_d(unit = "1") = 0.02 "Damping ratio of the dimensionless study point";
   parameter Real Omega_d(unit = "1") = 0.7 "Mesh frequency ratio of the dimensionless study point";
   parameter Real Fm_d(unit = "1") = 0.1 "Mean force of the dimensionless study point";
