@@ -1,0 +1,232 @@
+"""Where multi-point jobs run: a local process pool (default) or a Dask cluster.
+
+Both engines take the same stream of ``(index, args)`` points, group them in
+chunks, keep at most a fixed number of chunks in flight (back-pressure: the
+argument stream is read only as fast as results come back, so memory does not
+grow with the number of points) and yield ``(index, func(*args))`` as chunks
+finish.
+
+:class:`SerialEngine` runs in this process, :class:`ProcessEngine` on forked
+local processes, and :class:`pysim.dask_engine.DaskEngine` on an existing or a
+local Dask cluster (``--scheduler ADDRESS``, ``--cluster local:N``).
+
+The active engine is set for a block of code with :func:`use_engine`;
+:func:`pysim.parallel.imap_points` (every sweep, impact map, chart and the
+study) runs on it.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import itertools
+import multiprocessing as mp
+import os
+import signal
+import threading
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any, Protocol
+
+#: Chunks in flight per worker: enough to keep every worker busy while the
+#: client handles results, few enough that memory stays flat.
+CHUNKS_IN_FLIGHT_PER_WORKER = 3
+#: Largest number of points per chunk (a chunk is one scheduled task).
+MAX_CHUNK = 16
+
+IndexedArgs = tuple[int, tuple]
+
+
+class EngineError(ValueError):
+    """A bad engine specification (the message names the option and what is allowed)."""
+
+
+def default_jobs() -> int:
+    """Number of local cores available to this process."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def chunk_size(total: int | None, workers: int) -> int:
+    """Points per chunk: about eight chunks per worker, at most :data:`MAX_CHUNK`."""
+    if not total:
+        return MAX_CHUNK
+    return max(1, min(MAX_CHUNK, total // (8 * workers)))
+
+
+def chunked(points: Iterable[IndexedArgs], size: int) -> Iterator[list[IndexedArgs]]:
+    """Consecutive lists of ``size`` points (the last may be shorter), read lazily."""
+    iterator = iter(points)
+    while chunk := list(itertools.islice(iterator, size)):
+        yield chunk
+
+
+# One lock per worker process: a session (one FMU instance) must not be used by
+# two threads at once, so a multi-threaded Dask worker runs its chunks one at a time.
+_SESSION_LOCK = threading.Lock()
+
+
+def run_chunk(func: Callable[..., Any], chunk: list[IndexedArgs]) -> list[tuple[int, Any]]:
+    """Evaluate one chunk in a worker: ``[(index, func(*args)), ...]``."""
+    with _SESSION_LOCK:
+        return [(index, func(*args)) for index, args in chunk]
+
+
+def _ignore_interrupts() -> None:
+    # Ctrl-C reaches the whole process group; only the parent reacts (it stops
+    # the pool and keeps the finished points), so workers exit without tracebacks.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class Engine(Protocol):
+    """What :func:`pysim.parallel.imap_points` needs of an engine."""
+
+    workers: int
+
+    def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
+             total: int | None = None) -> Iterator[tuple[int, Any]]:
+        """Yield ``(index, func(*args))`` per point, in completion order."""
+
+    def close(self) -> None:
+        """Release the workers."""
+
+
+class SerialEngine:
+    """Every point in this process (``--jobs 1``)."""
+
+    workers = 1
+
+    def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
+             total: int | None = None) -> Iterator[tuple[int, Any]]:
+        for index, args in points:
+            yield index, func(*args)
+
+    def close(self) -> None:
+        pass
+
+
+class ProcessEngine:
+    """A pool of forked local worker processes.
+
+    A worker that dies (killed, out of memory) breaks the pool; the engine
+    starts a new pool and resubmits the chunks that were in flight.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        Worker processes; default all local cores.
+    """
+
+    def __init__(self, jobs: int | None = None) -> None:
+        self.workers = jobs or default_jobs()
+        self._pool: cf.ProcessPoolExecutor | None = None
+
+    def _executor(self) -> cf.ProcessPoolExecutor:
+        if self._pool is None:
+            self._pool = cf.ProcessPoolExecutor(self.workers, mp_context=mp.get_context("fork"),
+                                                initializer=_ignore_interrupts)
+        return self._pool
+
+    def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
+             total: int | None = None) -> Iterator[tuple[int, Any]]:
+        chunks = chunked(points, chunk_size(total, self.workers))
+        window = CHUNKS_IN_FLIGHT_PER_WORKER * self.workers
+        in_flight: dict[cf.Future, list[IndexedArgs]] = {}
+
+        def submit(chunk: list[IndexedArgs]) -> None:
+            in_flight[self._executor().submit(run_chunk, func, chunk)] = chunk
+
+        try:
+            for chunk in itertools.islice(chunks, window):
+                submit(chunk)
+            while in_flight:
+                done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
+                broken = []
+                for future in done:
+                    chunk = in_flight.pop(future)
+                    try:
+                        results = future.result()
+                    except cf.process.BrokenProcessPool:
+                        broken.append(chunk)
+                        continue
+                    yield from results
+                    next_chunk = next(chunks, None)
+                    if next_chunk is not None:
+                        submit(next_chunk)
+                if broken:
+                    broken += list(in_flight.values())
+                    in_flight.clear()
+                    self._restart()
+                    for chunk in broken:
+                        submit(chunk)
+        except BaseException:
+            self._cancel(in_flight)
+            raise
+
+    def _restart(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+        self._pool = None
+
+    def _cancel(self, in_flight: dict) -> None:
+        for future in in_flight:
+            future.cancel()
+        self._restart()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool = None
+
+
+def parse_cluster(text: str) -> int:
+    """Workers of a ``--cluster local:N`` specification.
+
+    Raises
+    ------
+    EngineError
+        Unless ``text`` is ``local:N`` with a whole number ``N >= 1``.
+    """
+    kind, _, count = text.partition(":")
+    if kind != "local" or not count.isdigit() or int(count) < 1:
+        raise EngineError(f"--cluster {text!r} is not allowed: write local:N with a whole number N >= 1")
+    return int(count)
+
+
+_ACTIVE: list[Engine] = []
+
+
+def active_engine() -> Engine | None:
+    """The engine set by the innermost :func:`use_engine`, or None."""
+    return _ACTIVE[-1] if _ACTIVE else None
+
+
+@contextlib.contextmanager
+def use_engine(engine: Engine) -> Iterator[Engine]:
+    """Run every :func:`pysim.parallel.imap_points` inside the block on ``engine``; close it after."""
+    _ACTIVE.append(engine)
+    try:
+        yield engine
+    finally:
+        _ACTIVE.pop()
+        engine.close()
+
+
+def make_engine(jobs: int | None = None, scheduler: str | None = None, cluster: str | None = None) -> Engine:
+    """The engine named by the command-line options.
+
+    Raises
+    ------
+    EngineError
+        When both ``scheduler`` and ``cluster`` are given or ``cluster`` is malformed.
+    """
+    if scheduler and cluster:
+        raise EngineError("--scheduler and --cluster exclude each other: give one")
+    if cluster or scheduler:
+        workers = parse_cluster(cluster) if cluster else None
+        from .dask_engine import DaskEngine  # distributed is imported only when a cluster is asked for
+
+        return DaskEngine(scheduler=scheduler, local_workers=workers)
+    jobs = jobs or default_jobs()
+    return SerialEngine() if jobs <= 1 else ProcessEngine(jobs)
