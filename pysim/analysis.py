@@ -23,6 +23,42 @@ from .system import GearSystem
 PROBE_PERTURBATION = 1e-9
 
 
+@dataclass(frozen=True)
+class PointRecord:
+    """The numbers and labels of one analysed point, as stored in tables (CSV, JSON).
+
+    Attributes
+    ----------
+    label : str
+        Motion label (:mod:`pysim.classify`).
+    period : int or None
+    lle : float or None
+        None for the Model Exchange cross-check (no tangent outputs).
+    k01 : float or None
+        0-1 test statistic, when it was computed.
+    impact : str
+        Impact type (:mod:`pysim.impact`).
+    x_min, x_max : float
+        Extremes of X over the sampled window.
+    sensitive : bool or None
+        True when the perturbed run ended on another attractor; None when not probed.
+    probe_label : str or None
+    reason : str
+        The classifier's evidence.
+    """
+
+    label: str
+    period: int | None
+    lle: float | None
+    k01: float | None
+    impact: str
+    x_min: float
+    x_max: float
+    sensitive: bool | None
+    probe_label: str | None
+    reason: str
+
+
 @dataclass
 class PointResult:
     """Everything computed at one parameter point.
@@ -49,21 +85,13 @@ class PointResult:
     def label(self) -> str:
         return self.motion.label
 
-    def row(self) -> dict[str, object]:
-        """Flat record for tables (CSV/JSON)."""
+    def record(self) -> PointRecord:
+        """The point's table record."""
         o = self.orbit
-        return {
-            "label": self.motion.label,
-            "period": self.motion.period,
-            "lle": o.lle,
-            "k01": self.motion.k01,
-            "impact": self.impact,
-            "x_min": o.x_min,
-            "x_max": o.x_max,
-            "sensitive": self.sensitive,
-            "probe_label": self.probe_label,
-            "reason": self.motion.reason,
-        }
+        return PointRecord(label=self.motion.label, period=self.motion.period,
+                           lle=None if o.lle is None else float(o.lle), k01=self.motion.k01, impact=self.impact,
+                           x_min=float(o.x_min), x_max=float(o.x_max), sensitive=self.sensitive,
+                           probe_label=self.probe_label, reason=self.motion.reason)
 
 
 def same_attractor(a: Orbit, b: Orbit, motion_a: Classification, motion_b: Classification,

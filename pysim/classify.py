@@ -46,7 +46,7 @@ import numpy as np
 SCALE_FLOOR = 1e-3
 
 #: Fewest points the 0-1 test accepts: its correlation uses N // 10 lags.
-_MIN_01_POINTS = 30
+MIN_01_POINTS = 30
 
 
 @dataclass(frozen=True)
@@ -190,8 +190,8 @@ def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
     SIAM J. Appl. Dyn. Syst. 8, 2009).
     """
     phi = np.asarray(x, dtype=float).ravel()
-    if phi.size < _MIN_01_POINTS or not np.all(np.isfinite(phi)):
-        raise ValueError(f"zero_one_test needs >= {_MIN_01_POINTS} finite values, got {phi.size}")
+    if phi.size < MIN_01_POINTS or not np.all(np.isfinite(phi)):
+        raise ValueError(f"zero_one_test needs >= {MIN_01_POINTS} finite values, got {phi.size}")
     c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
     j = np.arange(1, phi.size + 1)
     z = np.cumsum(phi[None, :] * np.exp(1j * np.outer(c, j)), axis=1)

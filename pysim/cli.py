@@ -1,30 +1,54 @@
 """Command line: ``python -m pysim`` / ``pysim``.
 
 Subcommands: ``orbit``, ``classify``, ``sweep``, ``impact-map``, ``plot``,
-``reproduce`` and ``regression``. A user mistake exits with status 2 and one
-line naming what was wrong and what is allowed.
+``reproduce`` and ``regression``. The options, their choices and defaults come
+from the modules that own them (model parameters, solvers, run lengths, sweep
+modes, the seed's impact window).
+
+Errors tell the truth:
+
+* a user mistake (a bad value, an input that is not there, an output that
+  cannot be written, a missing FMU) is found before any computation starts and
+  answered with one line naming the option and what is allowed, exit status 2;
+* anything else is a program error: one line that says so, exit status 1, and
+  the traceback in a log file whose path the line gives.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
+import datetime
 import json
 import math
+import os
 import sys
+import tempfile
 import time
+import traceback
+import zipfile
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
 
-from .params import MODEL_PARAMETERS, GearParams, ParameterError
-from .session import FmuError, SolverSettings
+from .classify import MIN_01_POINTS
+from .orbit import OrbitSettings
+from .params import MODEL_PARAMETERS, GearParams
+from .plots import FORMATS
+from .session import SOLVER_CHOICES, SolverSettings, fmu_file
+from .system import GearSystem
 
 DEFAULTS = GearParams()
+SOLVER_DEFAULTS = SolverSettings()
+ORBIT_DEFAULTS = OrbitSettings()
+#: Periods sampled by the commands that only show an orbit (no classification).
+SHOW_SAMPLE = 64
+#: Where program-error logs go (override with $PYSIM_LOG_DIR).
+LOG_DIR = Path(os.environ.get("PYSIM_LOG_DIR") or Path(tempfile.gettempdir()) / "pysim-logs")
 
 
 class UsageError(Exception):
-    """A bad argument: reported in one line, exit status 2."""
+    """A user mistake: reported in one line, exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -32,7 +56,7 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _int_at_least(least: int):
+def _int_at_least(least: int, why: str = ""):
     """argparse type: a whole number >= least."""
 
     def parse(text: str) -> int:
@@ -41,7 +65,7 @@ def _int_at_least(least: int):
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
         if value < least:
-            raise argparse.ArgumentTypeError(f"{value} is not allowed: must be >= {least}")
+            raise argparse.ArgumentTypeError(f"{value} is not allowed: must be >= {least}{why}")
         return value
 
     return parse
@@ -49,6 +73,7 @@ def _int_at_least(least: int):
 
 _positive_int = _int_at_least(1)
 _non_negative_int = _int_at_least(0)
+_classified_sample = _int_at_least(MIN_01_POINTS, " (the 0-1 test for chaos needs that many sampled periods)")
 
 
 def _finite(text: str) -> float:
@@ -61,6 +86,7 @@ def _finite(text: str) -> float:
     return value
 
 
+# ---------------------------------------------------------------- options
 def _model_options(p: argparse.ArgumentParser) -> None:
     g = p.add_argument_group("model parameters (seed Table 1 defaults)")
     for name in MODEL_PARAMETERS:
@@ -68,28 +94,85 @@ def _model_options(p: argparse.ArgumentParser) -> None:
                        help=f"default {getattr(DEFAULTS, name)}")
 
 
-def _run_options(p: argparse.ArgumentParser, transient: int = 1000, sample: int = 512) -> None:
+def _run_options(p: argparse.ArgumentParser, orbit: OrbitSettings = ORBIT_DEFAULTS, classified: bool = True) -> None:
     g = p.add_argument_group("integration")
-    g.add_argument("--solver", choices=("exact", "cvode", "fmpy-me"), default="exact",
+    g.add_argument("--solver", choices=SOLVER_CHOICES, default=SOLVER_DEFAULTS.solver,
                    help="FMU Co-Simulation integrator, or fmpy's Model Exchange driver as a (slow) cross-check")
-    g.add_argument("--rtol", type=_finite, default=1e-10, help="CVODE relative tolerance")
-    g.add_argument("--atol", type=_finite, default=1e-12, help="CVODE absolute tolerance")
-    g.add_argument("--transient", type=_non_negative_int, default=transient, help="periods discarded")
-    g.add_argument("--sample", type=_positive_int, default=sample, help="periods sampled")
+    g.add_argument("--rtol", type=_finite, default=SOLVER_DEFAULTS.rtol, help="CVODE relative tolerance")
+    g.add_argument("--atol", type=_finite, default=SOLVER_DEFAULTS.atol, help="CVODE absolute tolerance")
+    g.add_argument("--transient", type=_non_negative_int, default=orbit.n_transient, help="periods discarded")
+    g.add_argument("--sample", type=_classified_sample if classified else _positive_int, default=orbit.n_sample,
+                   help="periods sampled" + (f" (>= {MIN_01_POINTS})" if classified else ""))
     g.add_argument("--x0", type=_finite, default=0.0, help="initial X")
     g.add_argument("--v0", type=_finite, default=0.0, help="initial dX/dtau")
 
 
+def _jobs_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--jobs", type=_positive_int, default=None,
+                   help="worker processes (default and upper limit: the local cores, and the number of points)")
+
+
+# ---------------------------------------------------------------- validation (before any computation)
 def _params(args) -> GearParams:
-    return GearParams(**{n: getattr(args, n) for n in MODEL_PARAMETERS})
+    try:
+        return GearParams(**{n: getattr(args, n) for n in MODEL_PARAMETERS})
+    except ValueError as exc:  # the message starts with the parameter's name
+        raise UsageError(f"--{str(exc).split()[0]}: {exc}") from None
 
 
-def _system(args, dense: int = 0):
-    from .orbit import OrbitSettings
-    from .system import GearSystem
+_ORBIT_OPTIONS = {"n_transient": "--transient", "n_sample": "--sample", "dense_per_period": "--dense"}
 
-    return GearSystem(_params(args), SolverSettings(args.solver, args.rtol, args.atol),
-                      OrbitSettings(args.transient, args.sample, dense))
+
+def _system(args, dense: int = 0) -> GearSystem:
+    """The gear system the options describe, validated; the FMU must exist."""
+    params = _params(args)
+    try:
+        solver = SolverSettings(args.solver, args.rtol, args.atol)
+    except ValueError as exc:
+        raise UsageError(f"--{str(exc).split()[0]}: {exc}") from None
+    try:
+        orbit = OrbitSettings(args.transient, args.sample, dense)
+    except ValueError as exc:
+        name = str(exc).split()[0]
+        raise UsageError(f"{_ORBIT_OPTIONS.get(name, name)}: {exc}") from None
+    fmu = fmu_file()
+    if not fmu.is_file():
+        raise UsageError(f"the FMU {fmu} does not exist: build it with `make fmu` (or set SPURGEAR_FMU)")
+    return GearSystem(params, solver, orbit)
+
+
+def output_folder(path: Path, option: str) -> Path:
+    """``path`` as a folder that exists (created if needed) and can be written, else a :class:`UsageError`."""
+    if path.exists() and not path.is_dir():
+        raise UsageError(f"{option} {path}: is a file, not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=path):
+            pass
+    except OSError as exc:
+        raise UsageError(f"{option} {path}: cannot write there ({exc.strerror or exc})") from None
+    return path
+
+
+def output_file(path: Path, option: str) -> Path:
+    """``path`` as a file that can be written (its folder created if needed), else a :class:`UsageError`."""
+    if path.is_dir():
+        raise UsageError(f"{option} {path}: is a folder; give a file name")
+    output_folder(path.parent, f"{option} {path}: its folder")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise UsageError(f"{option} {path}: the file is not writable")
+    return path
+
+
+def input_file(path: Path, option: str) -> Path:
+    """``path`` as a readable file, else a :class:`UsageError`."""
+    if not path.exists():
+        raise UsageError(f"{option} {path}: does not exist")
+    if not path.is_file():
+        raise UsageError(f"{option} {path}: is a folder, not a file")
+    if not os.access(path, os.R_OK):
+        raise UsageError(f"{option} {path}: cannot be read")
+    return path
 
 
 def _fmt(value) -> str:
@@ -100,7 +183,8 @@ def _fmt(value) -> str:
 def cmd_classify(args) -> int:
     from .analysis import analyse_point
 
-    point = analyse_point(_system(args), args.x0, args.v0, probe=args.probe)
+    system = _system(args)
+    point = analyse_point(system, args.x0, args.v0, probe=args.probe)
     record = {
         "motion": point.label,
         "period": point.motion.period,
@@ -111,7 +195,7 @@ def cmd_classify(args) -> int:
         "x_max": point.orbit.x_max,
         "sensitive": point.sensitive,
         "reason": point.motion.reason,
-        "params": _params(args).as_dict(),
+        "params": system.params.as_dict(),
     }
     if args.json:
         print(json.dumps(record))
@@ -125,17 +209,19 @@ def cmd_classify(args) -> int:
 
 
 def cmd_orbit(args) -> int:
+    import csv
+
     from .orbit import integrate_orbit
 
-    orbit = integrate_orbit(_system(args, args.dense), args.x0, args.v0)
+    system = _system(args, args.dense)
+    path = output_file(Path(args.out), "--out") if args.out else None
+    orbit = integrate_orbit(system, args.x0, args.v0)
     print(f"Poincaré points (X, V) at tau = nT, n = {args.transient + 1}..{args.transient + args.sample}:")
     for x, v in orbit.poincare[-min(len(orbit.poincare), args.show):]:
         print(f"  {x: .12f} {v: .12f}")
     print(f"X range over the window: [{orbit.x_min:.12f}, {orbit.x_max:.12f}]; LLE {_fmt(orbit.lle)}; "
           f"contact changes {_fmt(orbit.contact_changes)}; grazings {_fmt(orbit.grazings)}")
-    if args.out:
-        path = Path(args.out)
-        path.parent.mkdir(parents=True, exist_ok=True)
+    if path:
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
             if orbit.t is not None:
@@ -149,29 +235,42 @@ def cmd_orbit(args) -> int:
     return 0
 
 
+def _sweep_values(args, system: GearSystem) -> np.ndarray:
+    from .sweep import sweep_values
+
+    try:
+        values = sweep_values(args.start, args.stop, args.points)
+    except ValueError as exc:
+        raise UsageError(f"--start/--stop/--points: {exc}") from None
+    for option, value in (("--start", values[0]), ("--stop", values[-1])):
+        try:
+            system.with_value(args.param, value)
+        except ValueError as exc:
+            raise UsageError(f"{option} {value:g}: {exc}") from None
+    return values
+
+
 def cmd_sweep(args) -> int:
     from . import plots
-    from .sweep import run_sweep, save_clouds, sweep_values
+    from .sweep import run_sweep, save_clouds
 
-    if args.param not in MODEL_PARAMETERS:
-        raise UsageError(f"--param {args.param!r} is not a model parameter; allowed: {', '.join(MODEL_PARAMETERS)}")
-    values = sweep_values(args.start, args.stop, args.points)
     system = _system(args)
-    out = Path(args.out or f"results/sweep_{args.param}")
+    values = _sweep_values(args, system)
+    out = output_folder(Path(args.out or f"results/sweep_{args.param}"), "--out")
     t0 = time.perf_counter()
     result = run_sweep(system, args.param, values, start=args.start_mode, direction=args.direction,
                        probe=args.probe, jobs=args.jobs, csv_path=out / "sweep.csv")
     save_clouds(result, out / "poincare.npz", system)
     rows = result.sorted_rows()
     if rows:
-        clouds = [result.clouds[(r["direction"], r["value"])] for r in rows]
-        plots.bifurcation(np.array([r["value"] for r in rows]), clouds, [r["label"] for r in rows],
-                          np.array([np.nan if r["lle"] is None else r["lle"] for r in rows]), args.param,
+        clouds = [result.clouds[(r.direction, r.value)] for r in rows]
+        plots.bifurcation(np.array([r.value for r in rows]), clouds, [r.label for r in rows],
+                          np.array([np.nan if r.lle is None else r.lle for r in rows]), args.param,
                           out / f"bifurcation.{args.format}",
                           title=f"{args.param} sweep ({args.start_mode} start)")
     counts: dict[str, int] = {}
     for r in rows:
-        counts[r["label"]] = counts.get(r["label"], 0) + 1
+        counts[r.label] = counts.get(r.label, 0) + 1
     state = "complete" if result.complete else "INTERRUPTED (partial results kept)"
     print(f"{len(rows)} points, {state}, {time.perf_counter() - t0:.1f} s; labels: "
           + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
@@ -182,12 +281,15 @@ def cmd_sweep(args) -> int:
 def cmd_impact_map(args) -> int:
     from . import plots
     from .impactmap import impact_map
+
     system = _system(args)
+    for option, (lo, hi) in (("--x-range", args.x_range), ("--v-range", args.v_range)):
+        if not hi > lo:
+            raise UsageError(f"{option} {lo:g} {hi:g}: need LO < HI")
+    out = output_folder(Path(args.out or "results/impact_map"), "--out")
     params = system.params
-    out = Path(args.out or "results/impact_map")
     t0 = time.perf_counter()
     m = impact_map(system, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv), jobs=args.jobs)
-    out.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(out / "impact_map.npz", x0=m.x0, v0=m.v0, impact=m.impact, attractor=m.attractor,
                         labels=m.labels, meta=json.dumps({"params": params.as_dict(), "attractors": m.attractors,
                                                           "complete": m.complete}))
@@ -204,31 +306,33 @@ def cmd_impact_map(args) -> int:
     return 0 if m.complete else 130
 
 
+def _read_clouds(path: Path) -> dict:
+    from .sweep import load_clouds
+
+    try:
+        return load_clouds(path)
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        raise UsageError(f"--input {path}: not a poincare.npz written by `pysim sweep` ({exc})") from None
+
+
 def cmd_plot(args) -> int:
     from . import plots
 
-    out = Path(args.out or "results/plots")
     if args.kind == "bifurcation":
-        from .sweep import load_clouds
-
         if not args.input:
             raise UsageError("plot bifurcation needs --input FILE (a poincare.npz written by `pysim sweep`)")
-        data = load_clouds(Path(args.input))
+        data = _read_clouds(input_file(Path(args.input), "--input"))
+        out = output_folder(Path(args.out or "results/plots"), "--out")
         off = data["offsets"]
         clouds = [data["points"][off[i]:off[i + 1]] for i in range(len(off) - 1)]
-        lle = np.zeros(len(clouds))
-        csv_path = Path(args.input).with_name("sweep.csv")
-        if csv_path.exists():
-            with open(csv_path) as f:
-                by_key = {(r["direction"], float(r["value"])): float(r["lle"]) for r in csv.DictReader(f)}
-            lle = np.array([by_key.get((d, float(v)), np.nan) for d, v in zip(data["directions"], data["values"])])
-        path = plots.bifurcation(data["values"], clouds, list(data["labels"]), lle, data["meta"]["param"],
+        path = plots.bifurcation(data["values"], clouds, list(data["labels"]), data["lle"], data["meta"]["param"],
                                  out / f"bifurcation.{args.format}")
         print(f"wrote {path}")
         return 0
     from .orbit import integrate_orbit
 
     system = _system(args, args.dense)
+    out = output_folder(Path(args.out or "results/plots"), "--out")
     params = system.params
     orbit = integrate_orbit(system, args.x0, args.v0)
     tag = f"Omega={params.Omega:g}, zeta={params.zeta:g}"
@@ -245,19 +349,29 @@ def cmd_plot(args) -> int:
 def cmd_reproduce(args) -> int:
     from .study import reproduce
 
-    return reproduce(Path(args.out), jobs=args.jobs, quick=args.quick)
+    return reproduce(output_folder(Path(args.out), "--out"), jobs=args.jobs, quick=args.quick)
 
 
 def cmd_regression(args) -> int:
     from .regression import run_regression
 
-    return run_regression(update=args.update, golden_dir=Path(args.golden), jobs=args.jobs)
+    golden = Path(args.golden)
+    if args.update:
+        output_folder(golden, "--golden")
+    elif golden.exists() and not golden.is_dir():
+        raise UsageError(f"--golden {golden}: is a file, not a folder")
+    return run_regression(update=args.update, golden_dir=golden, jobs=args.jobs)
 
 
 # ---------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
+    from .impactmap import IMPACT_ORBIT
+    from .seed import IMPACT_WINDOW
+    from .sweep import DEFAULT_DIRECTION, DEFAULT_START, DIRECTIONS, START_MODES
+
     parser = _Parser(prog="pysim", description="Spur-gear pair dynamics through the SpurGearPair FMU")
     sub = parser.add_subparsers(dest="command", parser_class=_Parser, required=True)
+    show_orbit = OrbitSettings(ORBIT_DEFAULTS.n_transient, SHOW_SAMPLE)
 
     p = sub.add_parser("classify", help="label the motion at one parameter point")
     _model_options(p)
@@ -268,7 +382,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("orbit", help="Poincaré points and extremes of one orbit")
     _model_options(p)
-    _run_options(p, sample=64)
+    _run_options(p, show_orbit, classified=False)
     p.add_argument("--dense", type=_non_negative_int, default=0, help="samples per period of a dense history")
     p.add_argument("--show", type=_positive_int, default=8, help="Poincaré points printed")
     p.add_argument("--out", help="CSV file for the Poincaré points (or the dense history)")
@@ -277,70 +391,84 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("sweep", help="sweep one parameter (bifurcation diagram)")
     _model_options(p)
     _run_options(p)
-    p.add_argument("--param", required=True, help=f"one of {', '.join(MODEL_PARAMETERS)}")
+    p.add_argument("--param", required=True, choices=MODEL_PARAMETERS, help="the swept model parameter")
     p.add_argument("--start", type=_finite, required=True)
     p.add_argument("--stop", type=_finite, required=True)
     p.add_argument("--points", type=_positive_int, required=True)
-    p.add_argument("--start-mode", choices=("zero", "continuation"), default="zero",
+    p.add_argument("--start-mode", choices=START_MODES, default=DEFAULT_START,
                    help="zero initial conditions per point (seed) or continuation")
-    p.add_argument("--direction", choices=("forward", "backward", "both"), default="forward")
+    p.add_argument("--direction", choices=DIRECTIONS, default=DEFAULT_DIRECTION)
     p.add_argument("--probe", action="store_true", help="flag sensitivity to initial conditions per point")
-    p.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (default: all cores)")
+    _jobs_option(p)
     p.add_argument("--out", help="output folder (default results/sweep_<param>)")
-    p.add_argument("--format", choices=("png", "pdf"), default="png")
+    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("impact-map", help="impact states over a grid of initial conditions")
     _model_options(p)
-    _run_options(p, transient=500, sample=128)
-    p.add_argument("--nx", type=_positive_int, default=100)
-    p.add_argument("--nv", type=_positive_int, default=100)
-    p.add_argument("--x-range", type=_finite, nargs=2, default=(-2.0, 2.0), metavar=("LO", "HI"))
-    p.add_argument("--v-range", type=_finite, nargs=2, default=(-2.0, 1.0), metavar=("LO", "HI"))
-    p.add_argument("--jobs", type=_positive_int, default=None)
+    _run_options(p, IMPACT_ORBIT)
+    p.add_argument("--nx", type=_positive_int, default=IMPACT_WINDOW.shape[0])
+    p.add_argument("--nv", type=_positive_int, default=IMPACT_WINDOW.shape[1])
+    p.add_argument("--x-range", type=_finite, nargs=2, default=IMPACT_WINDOW.x_range, metavar=("LO", "HI"))
+    p.add_argument("--v-range", type=_finite, nargs=2, default=IMPACT_WINDOW.v_range, metavar=("LO", "HI"))
+    _jobs_option(p)
     p.add_argument("--out", help="output folder (default results/impact_map)")
-    p.add_argument("--format", choices=("png", "pdf"), default="png")
+    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
     p.set_defaults(func=cmd_impact_map)
 
     p = sub.add_parser("plot", help="figures: bifurcation (from a sweep file) or orbit (phase, Poincaré, FFT, time)")
     p.add_argument("kind", choices=("bifurcation", "orbit"))
     _model_options(p)
-    _run_options(p, sample=64)
+    _run_options(p, show_orbit, classified=False)
     p.add_argument("--dense", type=_positive_int, default=128, help="samples per period (orbit figures)")
     p.add_argument("--input", help="poincare.npz from `pysim sweep` (bifurcation)")
     p.add_argument("--out", help="output folder (default results/plots)")
-    p.add_argument("--format", choices=("png", "pdf"), default="png")
+    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
     p.set_defaults(func=cmd_plot)
 
     p = sub.add_parser("reproduce", help="run the seed study and write results/REPORT.md")
     p.add_argument("--out", default="results")
-    p.add_argument("--jobs", type=_positive_int, default=None)
+    _jobs_option(p)
     p.add_argument("--quick", action="store_true", help="coarse grids (a smoke run, not the study)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("regression", help="compare a fast subset with tests/golden/")
     p.add_argument("--update", action="store_true", help="rewrite the golden files and print what changed")
     p.add_argument("--golden", default=str(Path(__file__).resolve().parent.parent / "tests" / "golden"))
-    p.add_argument("--jobs", type=_positive_int, default=None)
+    _jobs_option(p)
     p.set_defaults(func=cmd_regression)
     return parser
 
 
+def _log_program_error(argv: list[str]) -> Path | None:
+    """Write the current exception's traceback to a new log file; its path, or None if that failed too."""
+    stamp = datetime.datetime.now(datetime.timezone.utc).strftime("%Y%m%dT%H%M%S")
+    try:
+        LOG_DIR.mkdir(parents=True, exist_ok=True)
+        path = LOG_DIR / f"pysim-{stamp}-{os.getpid()}.log"
+        path.write_text(f"pysim {' '.join(argv)}\n\n{traceback.format_exc()}")
+        return path
+    except OSError:
+        return None
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status."""
+    """Entry point; returns the exit status (0 ok, 1 program error, 2 usage error, 130 interrupted)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = build_parser().parse_args(argv)
-        if hasattr(args, "solver"):
-            SolverSettings(args.solver, args.rtol, args.atol)
-        if hasattr(args, "zeta"):
-            _params(args)
         return args.func(args)
-    except (UsageError, ParameterError, FmuError, FileNotFoundError, ValueError) as exc:
+    except UsageError as exc:
         print(f"pysim: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("pysim: interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - everything that is not a user mistake is reported as ours
+        log = _log_program_error(argv)
+        where = f"details in {log}" if log else "the log file could not be written"
+        print(f"pysim: program error (not a usage mistake): {type(exc).__name__}: {exc}; {where}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -16,6 +16,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
+#: Figure file formats offered on the command line.
+FORMATS = ("png", "pdf")
+
 LABEL_COLOURS = {
     "P1": "#1f77b4", "P2": "#2ca02c", "P3": "#d62728", "P4": "#9467bd", "P5": "#8c564b", "P6": "#e377c2",
     "P8": "#17becf", "chaos": "#000000", "quasi-periodic": "#ff7f0e", "unresolved": "#7f7f7f",
@@ -69,7 +72,11 @@ def bifurcation(values: np.ndarray, clouds: list[np.ndarray], labels: list[str],
     ax.legend(handles=handles, fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="label")
     ax.set_ylabel("Poincaré $X$ at $\\tau = nT$ (dimensionless)")
     ax.set_title(title)
-    ax_lle.plot(np.asarray(values)[order], np.asarray(lle)[order], "-", lw=0.7, color="k")
+    lle = np.asarray(lle, dtype=float)
+    ax_lle.plot(np.asarray(values)[order], lle[order], "-", lw=0.7, color="k")
+    if not np.isfinite(lle).any():
+        ax_lle.text(0.5, 0.5, "no LLE in these results (e.g. fmpy's Model Exchange run has no tangent outputs)",
+                    transform=ax_lle.transAxes, ha="center", va="center", fontsize=8)
     ax_lle.axhline(0.0, color="r", lw=0.5)
     ax_lle.set_ylabel("LLE (1/$\\tau$)")
     ax_lle.set_xlabel(f"{SYMBOL.get(param, param)} (dimensionless)" if param != "phi" else SYMBOL["phi"])

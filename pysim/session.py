@@ -39,10 +39,16 @@ SOLVERS = {"cvode": 1, "exact": 2}
 #: Not a Co-Simulation integrator: fmpy's own Model Exchange driver (CVode,
 #: events), slow, available as an independent cross-check.
 ME_SOLVER = "fmpy-me"
+#: Every value of :attr:`SolverSettings.solver`.
+SOLVER_CHOICES = (*SOLVERS, ME_SOLVER)
 
 #: Outputs read after every step, in this order.
 STEP_OUTPUTS = ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")
 STEP_COUNTERS = ("contact", "nContact", "nGrazing")
+
+
+#: fmi2Status values above this one (fmi2Discard, fmi2Error, fmi2Fatal) mean the call failed.
+FMI2_WARNING = 1
 
 
 class FmuError(RuntimeError):
@@ -68,9 +74,8 @@ class SolverSettings:
     atol: float = 1e-12
 
     def __post_init__(self) -> None:
-        allowed = (*SOLVERS, ME_SOLVER)
-        if self.solver not in allowed:
-            raise ValueError(f"solver = {self.solver!r} is not allowed; choose one of {', '.join(allowed)}")
+        if self.solver not in SOLVER_CHOICES:
+            raise ValueError(f"solver = {self.solver!r} is not allowed; choose one of {', '.join(SOLVER_CHOICES)}")
         for name in ("rtol", "atol"):
             value = getattr(self, name)
             if not (value > 0):
@@ -87,7 +92,7 @@ class FmuSession:
     """
 
     def __init__(self, fmu_path: str | os.PathLike | None = None) -> None:
-        path = Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+        path = fmu_file(fmu_path)
         if not path.is_file():
             raise FileNotFoundError(f"FMU not found at {path}; build it with `make fmu`")
         self.fmu_path = path
@@ -202,13 +207,19 @@ class FmuSession:
         row, stride = out.ctypes.data, out.strides[0]
         t = self._time
         for i in range(n):
-            if do_step(component, t, h, 1) > 1:
+            if do_step(component, t, h, 1) > FMI2_WARNING:
                 self._time = t
                 raise self._fail(f"fmi2DoStep at tau = {t:.17g}")
             t += h
-            get_real(component, vrs, n_real, row)
+            if get_real(component, vrs, n_real, row) > FMI2_WARNING:
+                self._time = t
+                raise self._fail(f"fmi2GetReal after the step to tau = {t:.17g}")
             row += stride
         self._time = t
+        if not np.isfinite(out[:n]).all():
+            bad = int(np.argwhere(~np.isfinite(out[:n]))[0, 0])
+            raise FmuError(f"the FMU returned a non-finite output with status OK after the step to "
+                           f"tau = {self._time - (n - 1 - bad) * h:.17g}")
         return out
 
     def simulate_me(self, params: GearParams, x0: float, v0: float, stop_time: float, output_interval: float,
@@ -258,9 +269,14 @@ _GET_REAL = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, cty
 _SESSIONS: dict[str, FmuSession] = {}
 
 
+def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:
+    """The FMU a session loads: ``fmu_path``, else ``$SPURGEAR_FMU``, else :data:`DEFAULT_FMU`."""
+    return Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+
+
 def get_session(fmu_path: str | os.PathLike | None = None) -> FmuSession:
     """The per-process FMU session for ``fmu_path`` (created on first use)."""
-    key = str(Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU).resolve())
+    key = str(fmu_file(fmu_path).resolve())
     if key not in _SESSIONS:
         _SESSIONS[key] = FmuSession(key)
     return _SESSIONS[key]

@@ -135,7 +135,7 @@ def _sweep(param: str, values: np.ndarray, system: GearSystem, probe: bool, out:
            tag: str) -> dict:
     result = run_sweep(system, param, values, probe=probe, jobs=jobs, csv_path=out / f"{tag}_sweep.csv")
     save_clouds(result, out / f"{tag}_poincare.npz", system)
-    rows = result.sorted_rows()
+    rows = [asdict(r) for r in result.sorted_rows()]
     vals = [r["value"] for r in rows]
     labs = [r["label"] for r in rows]
     tol = min(1e-4, float(values[1] - values[0]) / 8) if len(values) > 1 else 1e-4
@@ -161,7 +161,7 @@ def _study_point(system: GearSystem, param: str, value: float) -> dict:
     cvode = analyse_point(replace(system, solver=SolverSettings("cvode")))
     dense = integrate_orbit(replace(system, orbit=OrbitSettings(system.orbit.n_transient, PANEL_PERIODS,
                                                                 PANEL_DENSE_PER_PERIOD)))
-    return {"param": param, "value": value, "exact": exact.row(), "cvode": cvode.row(),
+    return {"param": param, "value": value, "exact": asdict(exact.record()), "cvode": asdict(cvode.record()),
             "dense": {"t": dense.t.tolist(), "x": dense.x.tolist(), "v": dense.v.tolist(),
                       "poincare": dense.poincare.tolist()}}
 
@@ -205,7 +205,7 @@ def _reading_sweeps(cfg: StudyConfig, jobs: int | None) -> list[dict]:
         ):
             res = run_sweep(replace(cfg.system(params), orbit=orbit), param, values, start=start, jobs=jobs,
                             progress=True)
-            entry[tag] = [{"value": r["value"], "label": r["label"]} for r in res.sorted_rows()]
+            entry[tag] = [{"value": r.value, "label": r.label} for r in res.sorted_rows()]
         out.append(entry)
     return out
 

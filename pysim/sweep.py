@@ -17,16 +17,51 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import PointResult, analyse_point
+from .analysis import PointRecord, PointResult, analyse_point
 from .parallel import imap_points
 from .params import MODEL_PARAMETERS, ParameterError
+from .records import from_text, to_text
 from .system import GearSystem
 
+@dataclass(frozen=True)
+class SweepRow(PointRecord):
+    """One point of a sweep: where it is, what was found there, where the run ended.
+
+    Attributes
+    ----------
+    param : str
+        The swept parameter.
+    value : float
+        Its value at this point.
+    direction : str
+        ``"zero"`` (zero initial conditions) or the continuation direction.
+    x_final, v_final : float
+        State at the end of the run (the next point's start under continuation).
+    """
+
+    param: str
+    value: float
+    direction: str
+    x_final: float
+    v_final: float
+
+    @classmethod
+    def of(cls, param: str, value: float, direction: str, point: PointResult) -> "SweepRow":
+        x_final, v_final = point.orbit.final_state
+        return cls(**asdict(point.record()), param=param, value=float(value), direction=direction,
+                   x_final=x_final, v_final=v_final)
+
+    def csv_cells(self) -> dict[str, str]:
+        return {name: to_text(getattr(self, name)) for name in CSV_FIELDS}
+
+
+#: Column order of the sweep CSV (every field of :class:`SweepRow`).
 CSV_FIELDS = ("param", "value", "direction", "label", "period", "lle", "k01", "impact", "x_min", "x_max",
               "sensitive", "probe_label", "x_final", "v_final", "reason")
 
 START_MODES = ("zero", "continuation")
 DIRECTIONS = ("forward", "backward", "both")
+DEFAULT_START, DEFAULT_DIRECTION = START_MODES[0], DIRECTIONS[0]
 
 
 @dataclass
@@ -36,8 +71,8 @@ class SweepResult:
     Attributes
     ----------
     param : str
-    rows : list of dict
-        One record per computed point, keys :data:`CSV_FIELDS`.
+    rows : list of SweepRow
+        One record per computed point.
     clouds : dict
         ``(direction, value) -> (n_sample, 2)`` Poincaré points.
     complete : bool
@@ -45,12 +80,12 @@ class SweepResult:
     """
 
     param: str
-    rows: list[dict] = field(default_factory=list)
+    rows: list[SweepRow] = field(default_factory=list)
     clouds: dict[tuple[str, float], np.ndarray] = field(default_factory=dict)
     complete: bool = True
 
-    def sorted_rows(self) -> list[dict]:
-        return sorted(self.rows, key=lambda r: (r["direction"], r["value"]))
+    def sorted_rows(self) -> list[SweepRow]:
+        return sorted(self.rows, key=lambda r: (r.direction, r.value))
 
 
 def sweep_values(start: float, stop: float, points: int) -> np.ndarray:
@@ -82,13 +117,6 @@ def _continuation(system: GearSystem, param: str, values: list[float], probe: bo
     return out
 
 
-def _row(param: str, value: float, direction: str, result: PointResult) -> dict:
-    row = {"param": param, "value": float(value), "direction": direction}
-    row.update(result.row())
-    row["x_final"], row["v_final"] = result.orbit.final_state
-    return row
-
-
 class _Writer:
     """Appends rows to a CSV as they arrive; at the end rewrites it in parameter order.
 
@@ -104,12 +132,12 @@ class _Writer:
             self.csv = csv.DictWriter(self.file, fieldnames=CSV_FIELDS)
             self.csv.writeheader()
 
-    def write(self, row: dict) -> None:
+    def write(self, row: SweepRow) -> None:
         if self.file:
-            self.csv.writerow(row)
+            self.csv.writerow(row.csv_cells())
             self.file.flush()
 
-    def close(self, rows: list[dict]) -> None:
+    def close(self, rows: list[SweepRow]) -> None:
         if not self.file:
             return
         self.file.close()
@@ -117,7 +145,7 @@ class _Writer:
         with open(partial, "w", newline="") as f:
             writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
             writer.writeheader()
-            writer.writerows(rows)
+            writer.writerows(row.csv_cells() for row in rows)
         partial.replace(self.path)
 
 
@@ -126,8 +154,8 @@ def run_sweep(
     param: str,
     values: np.ndarray,
     *,
-    start: str = "zero",
-    direction: str = "forward",
+    start: str = DEFAULT_START,
+    direction: str = DEFAULT_DIRECTION,
     probe: bool = False,
     jobs: int | None = None,
     csv_path: Path | None = None,
@@ -171,7 +199,7 @@ def run_sweep(
     writer = _Writer(csv_path)
 
     def keep(value: float, dir_name: str, point: PointResult) -> None:
-        row = _row(param, value, dir_name, point)
+        row = SweepRow.of(param, value, dir_name, point)
         result.rows.append(row)
         result.clouds[(dir_name, float(value))] = point.orbit.poincare
         writer.write(row)
@@ -196,15 +224,20 @@ def run_sweep(
     return result
 
 
+#: Arrays of a clouds file.
+CLOUD_ARRAYS = ("values", "directions", "labels", "lle", "offsets", "points", "meta")
+
+
 def save_clouds(result: SweepResult, path: Path, system: GearSystem) -> None:
     """Write the Poincaré clouds to a self-describing ``.npz``.
 
     The file holds ``values`` and ``directions`` per cloud, the concatenated
-    ``points`` with ``offsets`` into them, the ``labels``, and ``meta`` (a JSON
+    ``points`` with ``offsets`` into them, the ``labels``, the ``lle`` (NaN
+    where the run had none), and ``meta`` (a JSON
     string with the swept parameter, the base parameters and the settings).
     """
     keys = sorted(result.clouds)
-    labels = {(r["direction"], r["value"]): r["label"] for r in result.rows}
+    by_key = {(r.direction, r.value): r for r in result.rows}
     points = [result.clouds[k] for k in keys]
     offsets = np.cumsum([0] + [len(p) for p in points])
     meta = {
@@ -221,7 +254,8 @@ def save_clouds(result: SweepResult, path: Path, system: GearSystem) -> None:
         path,
         values=np.array([k[1] for k in keys]),
         directions=np.array([k[0] for k in keys]),
-        labels=np.array([labels[k] for k in keys]),
+        labels=np.array([by_key[k].label for k in keys]),
+        lle=np.array([np.nan if by_key[k].lle is None else by_key[k].lle for k in keys], dtype=float),
         offsets=offsets,
         points=np.vstack(points) if points else np.empty((0, 2)),
         meta=json.dumps(meta),
@@ -229,8 +263,23 @@ def save_clouds(result: SweepResult, path: Path, system: GearSystem) -> None:
 
 
 def load_clouds(path: Path) -> dict:
-    """Read a file written by :func:`save_clouds` into plain arrays and metadata."""
+    """Read a file written by :func:`save_clouds` into plain arrays and metadata.
+
+    Raises
+    ------
+    KeyError
+        When an array of the format is missing (not a file of :func:`save_clouds`).
+    """
     with np.load(path, allow_pickle=False) as data:
         out = {k: data[k] for k in data.files}
+    missing = [k for k in CLOUD_ARRAYS if k not in out]
+    if missing:
+        raise KeyError(f"no {', '.join(missing)} array")
     out["meta"] = json.loads(str(out["meta"]))
     return out
+
+
+def read_rows(path: Path) -> list[SweepRow]:
+    """The typed rows of a sweep CSV written by :func:`run_sweep`."""
+    with open(path, newline="") as f:
+        return [from_text(SweepRow, cells) for cells in csv.DictReader(f)]
