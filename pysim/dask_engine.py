@@ -67,6 +67,8 @@ class DaskEngine:
         Start a local cluster of this many single-threaded worker processes instead.
     fmu_path : Path, optional
         FMU sent to the workers; default ``$SPURGEAR_FMU`` or ``build/SpurGearPair.fmu``.
+    connect_timeout : str
+        How long to wait for ``scheduler`` to answer (a Dask duration, e.g. ``"20s"``).
 
     Raises
     ------
@@ -75,7 +77,7 @@ class DaskEngine:
     """
 
     def __init__(self, scheduler: str | None = None, local_workers: int | None = None,
-                 fmu_path: Path | None = None) -> None:
+                 fmu_path: Path | None = None, connect_timeout: str = CONNECT_TIMEOUT) -> None:
         if (scheduler is None) == (local_workers is None):
             raise EngineError("a Dask engine needs exactly one of a scheduler address or a local worker count")
         fmu_path = Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
@@ -84,7 +86,7 @@ class DaskEngine:
         self._cluster = None
         if scheduler is not None:
             try:
-                self.client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+                self.client = Client(scheduler, timeout=connect_timeout)
             except (OSError, TimeoutError, ValueError) as exc:
                 raise EngineError(f"--scheduler {scheduler!r}: no Dask scheduler answered ({exc})") from None
         else:

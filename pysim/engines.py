@@ -32,6 +32,8 @@ from typing import Any, Protocol
 CHUNKS_IN_FLIGHT_PER_WORKER = 3
 #: Largest number of points per chunk (a chunk is one scheduled task).
 MAX_CHUNK = 16
+#: A chunk whose worker died this many times is not tried again (Dask's default allowed-failures + 1).
+MAX_WORKER_DEATHS = 4
 
 IndexedArgs = tuple[int, tuple]
 
@@ -110,7 +112,8 @@ class ProcessEngine:
     """A pool of forked local worker processes.
 
     A worker that dies (killed, out of memory) breaks the pool; the engine
-    starts a new pool and resubmits the chunks that were in flight.
+    starts a new pool and resubmits the chunks that were in flight, up to
+    :data:`MAX_WORKER_DEATHS` times per chunk.
 
     Parameters
     ----------
@@ -132,47 +135,49 @@ class ProcessEngine:
              total: int | None = None) -> Iterator[tuple[int, Any]]:
         chunks = chunked(points, chunk_size(total, self.workers))
         window = CHUNKS_IN_FLIGHT_PER_WORKER * self.workers
-        in_flight: dict[cf.Future, list[IndexedArgs]] = {}
+        in_flight: dict[cf.Future, tuple[list[IndexedArgs], cf.ProcessPoolExecutor, int]] = {}
 
-        def submit(chunk: list[IndexedArgs]) -> None:
-            in_flight[self._executor().submit(run_chunk, func, chunk)] = chunk
+        def submit(chunk: list[IndexedArgs], failures: int = 0) -> None:
+            pool = self._executor()
+            try:
+                future = pool.submit(run_chunk, func, chunk)
+            except cf.process.BrokenProcessPool:  # a worker died since the last result
+                self._discard(pool)
+                pool = self._executor()
+                future = pool.submit(run_chunk, func, chunk)
+            in_flight[future] = (chunk, pool, failures)
 
         try:
             for chunk in itertools.islice(chunks, window):
                 submit(chunk)
             while in_flight:
                 done, _ = cf.wait(in_flight, return_when=cf.FIRST_COMPLETED)
-                broken = []
                 for future in done:
-                    chunk = in_flight.pop(future)
+                    chunk, pool, failures = in_flight.pop(future)
                     try:
                         results = future.result()
-                    except cf.process.BrokenProcessPool:
-                        broken.append(chunk)
+                    except (cf.process.BrokenProcessPool, cf.CancelledError):
+                        # the pool lost a worker: this chunk goes to a new pool
+                        self._discard(pool)
+                        if failures + 1 >= MAX_WORKER_DEATHS:
+                            raise RuntimeError(f"worker processes died {failures + 1} times on the points "
+                                               f"{[i for i, _ in chunk]}; giving up") from None
+                        submit(chunk, failures + 1)
                         continue
                     yield from results
                     next_chunk = next(chunks, None)
                     if next_chunk is not None:
                         submit(next_chunk)
-                if broken:
-                    broken += list(in_flight.values())
-                    in_flight.clear()
-                    self._restart()
-                    for chunk in broken:
-                        submit(chunk)
         except BaseException:
-            self._cancel(in_flight)
+            for future in in_flight:
+                future.cancel()
+            self._discard(self._pool)
             raise
 
-    def _restart(self) -> None:
-        if self._pool is not None:
-            self._pool.shutdown(wait=False, cancel_futures=True)
-        self._pool = None
-
-    def _cancel(self, in_flight: dict) -> None:
-        for future in in_flight:
-            future.cancel()
-        self._restart()
+    def _discard(self, pool: cf.ProcessPoolExecutor | None) -> None:
+        if pool is not None and pool is self._pool:
+            self._pool = None
+            pool.shutdown(wait=False, cancel_futures=True)
 
     def close(self) -> None:
         if self._pool is not None:
