@@ -169,9 +169,10 @@ class ProcessEngine:
                     if next_chunk is not None:
                         submit(next_chunk)
         except BaseException:
+            # stopped (Ctrl-C, the caller closed the stream): no chunk may still run after this returns
             for future in in_flight:
                 future.cancel()
-            self._discard(self._pool)
+            self.close()
             raise
 
     def _discard(self, pool: cf.ProcessPoolExecutor | None) -> None:

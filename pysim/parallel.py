@@ -74,7 +74,7 @@ def imap_points(
     try:
         missing = array("q")
         for index in range(len(arguments)):
-            found, value = store.lookup(point_key(func, tuple(arguments[index]))) if store else (False, None)
+            found, value = store.lookup(point_key(func, tuple(arguments[index]))) if store is not None else (False, None)
             if found:
                 yield index, value
                 bar.update()
@@ -89,7 +89,7 @@ def imap_points(
         try:
             points = ((index, tuple(arguments[index])) for index in missing)
             for index, value in engine.imap(func, points, total=len(missing)):
-                if store:
+                if store is not None:
                     store.put(point_key(func, tuple(arguments[index])), value)
                 yield index, value
                 bar.update()
