@@ -1,0 +1,108 @@
+"""Charts: an xarray-readable file on the right grid, identical after an interruption and a resume."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from pysim.analysis import analyse_point
+from pysim.chart import MOTION_TYPES, Axis, ChartSpec, chart_cell, run_chart
+from pysim.chartplot import chart_figures, motion_labels
+from pysim.orbit import OrbitSettings
+from pysim.params import ParameterError
+from pysim.store import PointStore, use_store
+from pysim.system import GearSystem
+
+SHORT = GearSystem(orbit=OrbitSettings(n_transient=150, n_sample=40))
+SPEC = ChartSpec(Axis("Omega", 0.7, 1.7, 6), Axis("zeta", 0.0, 0.025, 4))
+
+
+@pytest.fixture(scope="module")
+def chart(tmp_path_factory):
+    path = tmp_path_factory.mktemp("chart") / "chart.nc"
+    result = run_chart(SHORT, SPEC, path, progress=False)
+    assert result.complete and result.cells == 24
+    return path
+
+
+def test_file_read_by_xarray_on_the_parameter_grid(chart):
+    with xr.open_dataset(chart) as ds:
+        assert ds["motion"].dims == ("zeta", "Omega")
+        np.testing.assert_array_equal(ds["Omega"].values, np.linspace(0.7, 1.7, 6).round(12))
+        np.testing.assert_array_equal(ds["zeta"].values, np.linspace(0.0, 0.025, 4).round(12))
+        assert ds.attrs["complete"] == 1
+        assert set(ds.data_vars) == {"motion", "period", "lle", "k01", "impact", "x_min", "x_max", "sensitive"}
+        # one cell against the same point analysed directly
+        j, i = 2, 4
+        point = analyse_point(SHORT.with_value("Omega", float(ds["Omega"][i])).with_value("zeta", float(ds["zeta"][j])))
+        cell = ds.isel(zeta=j, Omega=i)
+        assert float(cell["lle"]) == point.orbit.lle
+        assert float(cell["x_min"]) == point.orbit.x_min and float(cell["x_max"]) == point.orbit.x_max
+        assert motion_labels(ds)[j, i] == point.label
+        assert ds["motion"].attrs["flag_meanings"].split() == [m.replace("-", "_") for m in MOTION_TYPES]
+
+
+def test_interrupted_chart_resumes_to_the_identical_file(chart, tmp_path):
+    path = tmp_path / "chart.nc"
+    settings = {"command": "chart-test"}
+    seen = 0
+    with use_store(PointStore(tmp_path / "points.sqlite", settings)):
+        import pysim.chart as chart_module
+
+        original = chart_module._ChartFile.write
+
+        def write_then_stop(self, j, i, records):
+            nonlocal seen
+            original(self, j, i, records)
+            seen += 1
+            if seen == 9:
+                raise KeyboardInterrupt
+
+        chart_module._ChartFile.write = write_then_stop
+        try:
+            partial = run_chart(SHORT, SPEC, path, progress=False)
+        finally:
+            chart_module._ChartFile.write = original
+    assert not partial.complete and partial.cells == 8
+    with xr.open_dataset(path) as ds:
+        assert ds.attrs["complete"] == 0 and int(np.isfinite(ds["motion"].values).sum()) == 9
+    with use_store(PointStore(tmp_path / "points.sqlite", settings)):
+        assert run_chart(SHORT, SPEC, path, progress=False).complete
+    assert path.read_bytes() == chart.read_bytes()
+
+
+def test_continuation_rows_start_each_cell_from_its_left_neighbour(tmp_path):
+    spec = ChartSpec(Axis("Omega", 0.7, 0.8, 3), Axis("zeta", 0.01, 0.02, 2), start="continuation")
+    path = tmp_path / "rows.nc"
+    assert run_chart(SHORT, spec, path, progress=False).complete
+    with xr.open_dataset(path) as ds:
+        row = SHORT.with_value("zeta", 0.02)
+        first = analyse_point(row.with_value("Omega", 0.7))
+        second = analyse_point(row.with_value("Omega", 0.75), *first.orbit.final_state)
+        assert float(ds["x_max"].sel(zeta=0.02, Omega=0.75)) == second.orbit.x_max
+        assert chart_cell(SHORT, "Omega", 0.75, "zeta", 0.02, False).x_max != second.orbit.x_max
+
+
+def test_figures_written(chart, tmp_path):
+    paths = chart_figures(chart, tmp_path)
+    assert [p.name for p in paths] == ["chart_motion.png", "chart_lle.png", "chart_impact.png"]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: Axis("Omega", 1.0, 0.5, 10), "empty or reversed"),
+    (lambda: Axis("speed", 0.0, 1.0, 10), "not a model parameter"),
+    (lambda: Axis("Omega", 0.5, 1.0, 1), ">= 2"),
+    (lambda: ChartSpec(Axis("zeta", 0, 0.02, 3), Axis("zeta", 0, 0.02, 3)), "two different parameters"),
+])
+def test_bad_grids_refused(make, match):
+    with pytest.raises(ParameterError, match=match):
+        make()
+
+
+def test_corner_outside_the_model_refused_before_any_work(tmp_path):
+    spec = ChartSpec(Axis("Omega", 0.7, 1.7, 3), Axis("zeta", -0.01, 0.02, 3))
+    with pytest.raises(ParameterError, match="zeta"):
+        run_chart(SHORT, spec, tmp_path / "c.nc", progress=False)
+    assert not (tmp_path / "c.nc").exists()
