@@ -26,7 +26,6 @@ import tempfile
 import time
 import traceback
 import zipfile
-from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -281,6 +280,7 @@ def cmd_sweep(args) -> int:
 def cmd_impact_map(args) -> int:
     from . import plots
     from .impactmap import impact_map
+    from .records import to_data
 
     system = _system(args)
     for option, (lo, hi) in (("--x-range", args.x_range), ("--v-range", args.v_range)):
@@ -291,11 +291,11 @@ def cmd_impact_map(args) -> int:
     t0 = time.perf_counter()
     m = impact_map(system, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv), jobs=args.jobs)
     np.savez_compressed(out / "impact_map.npz", x0=m.x0, v0=m.v0, impact=m.impact, attractor=m.attractor,
-                        labels=m.labels, meta=json.dumps({"params": params.as_dict(), "attractors": m.attractors,
+                        labels=m.labels, meta=json.dumps({"params": params.as_dict(), "attractors": to_data(m.attractors),
                                                           "complete": m.complete}))
     plots.impact_state_map(m.x0, m.v0, m.impact, out / f"impact_map.{args.format}",
                            title=f"impact states, Omega = {params.Omega}, zeta = {params.zeta}")
-    names = [f"#{a['index']} {a['label']} {a['impact']} ({a['count']})" for a in m.attractors]
+    names = [f"#{a.index} {a.label} {a.impact} ({a.count})" for a in m.attractors]
     plots.attractor_map(m.x0, m.v0, m.attractor, names, out / f"attractors.{args.format}", title="attractors (basins)")
     pct = m.percentages()
     state = "complete" if m.complete else "INTERRUPTED (partial results kept)"
@@ -437,6 +437,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--golden", default=str(Path(__file__).resolve().parent.parent / "tests" / "golden"))
     _jobs_option(p)
     p.set_defaults(func=cmd_regression)
+
+    from .continuation_cli import add_parsers  # orbit --refine, continue
+
+    add_parsers(sub)
     return parser
 
 

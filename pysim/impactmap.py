@@ -20,6 +20,67 @@ from .seed import IMPACT_WINDOW
 from .system import GearSystem
 
 
+@dataclass(frozen=True)
+class Attractor:
+    """One attractor reached from a grid of initial conditions.
+
+    Attributes
+    ----------
+    index : int
+        Its number (first reached in grid order is 0).
+    label : str
+    period : int or None
+    impact : str
+    x_min, x_max : float
+        Extremes of X over its representative's window.
+    cycle : list of (float, float) or None
+        The representative's last Poincaré cycle (periodic attractors).
+    count : int
+        Initial conditions that reach it.
+    """
+
+    index: int
+    label: str
+    period: int | None
+    impact: str
+    x_min: float
+    x_max: float
+    cycle: list[tuple[float, float]] | None
+    count: int
+
+
+def group_attractors(points: list[PointResult]) -> tuple[list[int], list[Attractor]]:
+    """Group analysed points by the attractor they ended on (:func:`pysim.analysis.same_attractor`).
+
+    Each point joins the first earlier group whose representative (its first
+    member) lies on the same attractor, else starts a new group.
+
+    Returns
+    -------
+    members : list of int
+        The group of each point, in the order given.
+    attractors : list of Attractor
+        One per group, in order of first appearance.
+    """
+    representatives: list[PointResult] = []
+    members: list[int] = []
+    for point in points:
+        k = next((k for k, rep in enumerate(representatives)
+                  if same_attractor(rep.orbit, point.orbit, rep.motion, point.motion)), len(representatives))
+        if k == len(representatives):
+            representatives.append(point)
+        members.append(k)
+    attractors = []
+    for k, rep in enumerate(representatives):
+        n = rep.motion.period
+        attractors.append(Attractor(
+            index=k, label=rep.motion.label, period=n, impact=impact_type(rep.orbit.x_min, rep.orbit.x_max),
+            x_min=float(rep.orbit.x_min), x_max=float(rep.orbit.x_max),
+            cycle=[(float(x), float(v)) for x, v in rep.orbit.poincare[-n:]] if n else None,
+            count=members.count(k)))
+    return members, attractors
+
+
 @dataclass
 class ImpactMap:
     """Impact types and attractors over a grid of initial conditions.
@@ -34,8 +95,7 @@ class ImpactMap:
         Attractor index per initial condition (-1 where not computed).
     labels : numpy.ndarray of str
         Motion label per initial condition.
-    attractors : list of dict
-        Per attractor: label, period, a representative Poincaré cycle, count.
+    attractors : list of Attractor
     complete : bool
         False if interrupted.
     """
@@ -45,7 +105,7 @@ class ImpactMap:
     impact: np.ndarray
     attractor: np.ndarray
     labels: np.ndarray
-    attractors: list = field(default_factory=list)
+    attractors: list[Attractor] = field(default_factory=list)
     complete: bool = True
 
     def percentages(self) -> dict[str, float]:
@@ -99,26 +159,8 @@ def impact_map(system: GearSystem, x_range: tuple[float, float] = IMPACT_WINDOW.
         result.complete = False
     # grouped in grid order, not completion order, so that attractor numbers
     # (and the basin figure's colours) are the same on every run
-    representatives: list = []
-    for index in sorted(finished):
-        point = finished[index]
-        for k, (rep, rep_motion) in enumerate(representatives):
-            if same_attractor(rep, point.orbit, rep_motion, point.motion):
-                break
-        else:
-            k = len(representatives)
-            representatives.append((point.orbit, point.motion))
+    order = sorted(finished)
+    members, result.attractors = group_attractors([finished[index] for index in order])
+    for index, k in zip(order, members):
         result.attractor[cells[index]] = k
-    for k, (rep, motion) in enumerate(representatives):
-        n = motion.period or 1
-        result.attractors.append({
-            "index": k,
-            "label": motion.label,
-            "period": motion.period,
-            "impact": impact_type(rep.x_min, rep.x_max),
-            "x_min": rep.x_min,
-            "x_max": rep.x_max,
-            "cycle": rep.poincare[-n:].tolist() if motion.period else None,
-            "count": int((result.attractor == k).sum()),
-        })
     return result

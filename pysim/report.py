@@ -1,36 +1,68 @@
 """REPORT.md from the study's data: the seed's rows beside the computed rows.
 
-Everything in the report is derived from the ``data`` dictionary written by
-:func:`pysim.study.reproduce` (also saved as ``study.json``), so the report
-can be regenerated, and tested, without recomputing.
+Everything in the report is derived from the typed
+:class:`pysim.studydata.StudyData` computed by :func:`pysim.study.reproduce`
+(also saved as ``study.json``), so the report can be regenerated, and tested,
+without recomputing.
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from .seed import STUDY_POINTS, TABLE2, TABLE2_BOUNDARIES, TABLE3, TABLE3_BOUNDARIES, TABLE4, SeedRow
+from .studydata import ImpactSummary, Reading, StudyData, SweepStudy
+from .sweep import SweepRow
 
 AGREE, PARTLY = 0.8, 0.3
 
 
-def rows_in(rows: list[dict], lo: float, hi: float, last: bool) -> list[dict]:
+def rows_in(rows: list[SweepRow], lo: float, hi: float, last: bool) -> list[SweepRow]:
     """Sweep rows with ``lo <= value < hi`` (``<= hi`` for the last interval)."""
-    return [r for r in rows if lo <= r["value"] < hi or (last and r["value"] == hi)]
+    return [r for r in rows if lo <= r.value < hi or (last and r.value == hi)]
 
 
-def row_agreement(seed: SeedRow, rows: list[dict]) -> dict:
+@dataclass(frozen=True)
+class Agreement:
+    """How the computed labels in a seed interval compare with the seed's claim.
+
+    ``sensitive`` counts the probed points that ended on another attractor;
+    None when no point in the interval was probed.
+    """
+
+    n: int
+    fraction: float
+    verdict: str
+    labels: list[tuple[str, int]]
+    sensitive: int | None
+
+
+def row_agreement(seed: SeedRow, rows: list[SweepRow]) -> Agreement:
     """How the computed labels in a seed interval compare with the seed's claim."""
-    labels = Counter(r["label"] for r in rows)
+    labels = Counter(r.label for r in rows)
     n = len(rows)
     agree = sum(labels[lab] for lab in seed.accepted)
-    probed = [r for r in rows if str(r.get("sensitive")) in ("True", "False")]
-    sensitive = sum(1 for r in probed if str(r.get("sensitive")) == "True") if probed else None
+    probed = [r for r in rows if r.sensitive is not None]
+    sensitive = sum(1 for r in probed if r.sensitive) if probed else None
     fraction = agree / n if n else 0.0
     verdict = "agrees" if fraction >= AGREE else ("partly" if fraction >= PARTLY else "differs")
-    return {"n": n, "fraction": fraction, "verdict": verdict, "labels": labels.most_common(),
-            "sensitive": sensitive}
+    return Agreement(n, fraction, verdict, labels.most_common(), sensitive)
+
+
+def _table_rows(seed_rows: tuple[SeedRow, ...], rows: list[SweepRow]) -> list[Agreement]:
+    """The agreement of each row of a seed table."""
+    return [row_agreement(seed, rows_in(rows, seed.lo, seed.hi, k == len(seed_rows) - 1))
+            for k, seed in enumerate(seed_rows)]
+
+
+def reading_score(reading: Reading) -> float:
+    """Mean share of grid points agreeing with the seed over the rows of Tables 2 and 3."""
+    return float(np.mean([a.fraction for seed_rows, rows in ((TABLE2, reading.omega), (TABLE3, reading.zeta))
+                          for a in _table_rows(seed_rows, rows)]))
 
 
 def _labels_text(labels: list[tuple[str, int]], n: int, top: int = 4) -> str:
@@ -40,44 +72,42 @@ def _labels_text(labels: list[tuple[str, int]], n: int, top: int = 4) -> str:
     return ", ".join(parts)
 
 
-def _table(seed_rows, rows: list[dict], symbol: str) -> list[str]:
+def _table(seed_rows, rows: list[SweepRow], symbol: str) -> list[str]:
     lines = [f"| seed {symbol} interval | seed motion | computed labels (share of grid points) | agreeing points |"
              f" sensitive points | verdict |", "|---|---|---|---|---|---|"]
-    for k, seed in enumerate(seed_rows):
-        inside = rows_in(rows, seed.lo, seed.hi, k == len(seed_rows) - 1)
-        a = row_agreement(seed, inside)
+    for seed, a in zip(seed_rows, _table_rows(seed_rows, rows)):
         claim = seed.motion + (f" ({seed.note})" if seed.note else "")
-        lines.append(f"| {seed.lo:g} – {seed.hi:g} | {claim} | {_labels_text(a['labels'], a['n'])} | "
-                     f"{100 * a['fraction']:.0f}% of {a['n']} | {'not probed' if a['sensitive'] is None else a['sensitive']} |"
-                     f" **{a['verdict']}** |")
+        lines.append(f"| {seed.lo:g} – {seed.hi:g} | {claim} | {_labels_text(a.labels, a.n)} | "
+                     f"{100 * a.fraction:.0f}% of {a.n} | {'not probed' if a.sensitive is None else a.sensitive} |"
+                     f" **{a.verdict}** |")
     return lines
 
 
-def _boundaries(seed_bounds, sweep: dict, symbol: str) -> list[str]:
-    found = sweep["boundaries"]
-    lines = [f"| seed boundary | nearest computed boundary (bisection to {sweep['tolerance']:.0e}) | labels across it |"
+def _boundaries(seed_bounds, sweep: SweepStudy, symbol: str) -> list[str]:
+    found = sweep.boundaries
+    lines = [f"| seed boundary | nearest computed boundary (bisection to {sweep.tolerance:.0e}) | labels across it |"
              " distance |", "|---|---|---|---|"]
     for sb in seed_bounds:
         if not found:
             lines.append(f"| {symbol} = {sb:g} | none found | | |")
             continue
-        best = min(found, key=lambda b: abs(b["at"] - sb))
-        third = f" (third label {best['third']['label']} at {best['third']['value']:.5g})" if best["third"] else ""
-        lines.append(f"| {symbol} = {sb:g} | {best['at']:.5f} | {best['from']} → {best['to']}{third} | "
-                     f"{abs(best['at'] - sb):.4f} |")
+        best = min(found, key=lambda b: abs(b.at - sb))
+        third = f" (third label {best.third.label} at {best.third.value:.5g})" if best.third else ""
+        lines.append(f"| {symbol} = {sb:g} | {best.at:.5f} | {best.from_label} → {best.to_label}{third} | "
+                     f"{abs(best.at - sb):.4f} |")
     return lines
 
 
-def _segments(sweep: dict, symbol: str) -> list[str]:
+def _segments(sweep: SweepStudy, symbol: str) -> list[str]:
     lines = [f"| computed {symbol} interval (grid points) | motion |", "|---|---|"]
-    for s in sweep["segments"]:
-        motion = s["label"] if s["label"] != "mixed" else "mixed: " + ", ".join(s["labels"])
-        lines.append(f"| {s['lo']:g} – {s['hi']:g} ({s['n']}) | {motion} |")
+    for s in sweep.segments:
+        motion = s.label if s.label != "mixed" else "mixed: " + ", ".join(s.labels)
+        lines.append(f"| {s.lo:g} – {s.hi:g} ({s.n}) | {motion} |")
     return lines
 
 
-def _readings(data: dict) -> list[str]:
-    readings = data.get("readings", [])
+def _readings(data: StudyData) -> list[str]:
+    readings = data.readings
     if not readings:
         return ["(not run)"]
     heads = [f"T2 {r.lo:g}–{r.hi:g} {r.motion.split(' (')[0]}" for r in TABLE2] + \
@@ -85,41 +115,37 @@ def _readings(data: dict) -> list[str]:
     lines = ["| reading | " + " | ".join(heads) + " |", "|---" * (len(heads) + 1) + "|"]
     literal = None
     for reading in readings:
-        cells = []
-        for seed_rows, key in ((TABLE2, "omega"), (TABLE3, "zeta")):
-            for k, seed in enumerate(seed_rows):
-                a = row_agreement(seed, rows_in(reading[key], seed.lo, seed.hi, k == len(seed_rows) - 1))
-                top = a["labels"][0][0] if a["labels"] else "-"
-                cells.append((a["fraction"], top))
+        cells = [(a.fraction, a.labels[0][0] if a.labels else "-")
+                 for seed_rows, rows in ((TABLE2, reading.omega), (TABLE3, reading.zeta))
+                 for a in _table_rows(seed_rows, rows)]
         if literal is None:
             literal = cells
         text = []
         for (frac, top), (lit_frac, _) in zip(cells, literal):
             mark = "" if reading is readings[0] or abs(frac - lit_frac) < 0.2 else " ◆"
             text.append(f"{100 * frac:.0f}% ({top}){mark}")
-        lines.append(f"| {reading['name']}: {reading['text']} | " + " | ".join(text) + " |")
+        lines.append(f"| {reading.name}: {reading.text} | " + " | ".join(text) + " |")
     return lines
 
 
-def _points(data: dict) -> list[str]:
+def _points(data: StudyData) -> list[str]:
     claims = {(p, v): (m, acc) for p, v, m, acc in STUDY_POINTS}
     lines = ["| point | seed | exact solver (LLE, 0-1 K, impact) | CVODE solver | perturbed start (1e-9) | verdict |",
              "|---|---|---|---|---|---|"]
-    for p in data.get("points", []):
-        motion, accepted = claims.get((p["param"], p["value"]), ("?", ()))
-        e, c = p["exact"], p["cvode"]
-        k01 = "" if e["k01"] is None else f", K {e['k01']:.2f}"
-        solver_note = "" if e["label"] == c["label"] else " (differs from the exact solver's label)"
-        sens = "same attractor" if e["sensitive"] is False else f"DIFFERENT: {e['probe_label']}"
-        verdict = "agrees" if e["label"] in accepted else "differs"
-        lines.append(f"| {p['param']} = {p['value']:g} | {motion} | {e['label']} (LLE {e['lle']:.3g}{k01}, {e['impact']}) |"
-                     f" {c['label']}{solver_note} | {sens} | **{verdict}** |")
+    for p in data.points:
+        motion, accepted = claims.get((p.param, p.value), ("?", ()))
+        e, c = p.exact, p.cvode
+        k01 = "" if e.k01 is None else f", K {e.k01:.2f}"
+        solver_note = "" if e.label == c.label else " (differs from the exact solver's label)"
+        sens = "same attractor" if e.sensitive is False else f"DIFFERENT: {e.probe_label}"
+        verdict = "agrees" if e.label in accepted else "differs"
+        lines.append(f"| {p.param} = {p.value:g} | {motion} | {e.label} (LLE {e.lle:.3g}{k01}, {e.impact}) |"
+                     f" {c.label}{solver_note} | {sens} | **{verdict}** |")
     return lines
 
 
-def _impact(data: dict, basins: str | None = "fig7_attractors.png") -> list[str]:
-    imp = data["impact"]
-    pct = imp["percentages"]
+def _impact(imp: ImpactSummary, basins: str | None = "fig7_attractors.png") -> list[str]:
+    pct = imp.percentages
     names = {"III": "Double-sided (Type III)", "II": "Single-sided (Type II)", "I": "No impact (Type I)"}
     lines = ["| impact state | seed | computed | difference | verdict |", "|---|---|---|---|---|"]
     for key in ("III", "II", "I"):
@@ -131,65 +157,62 @@ def _impact(data: dict, basins: str | None = "fig7_attractors.png") -> list[str]
     where = f" (basins in `{basins}`)" if basins else ""
     lines += ["", f"Attractors reached from the grid{where}:", "",
               "| attractor | motion | impact type | X range | share of initial conditions |", "|---|---|---|---|---|"]
-    total = sum(a["count"] for a in imp["attractors"]) or 1
-    for a in imp["attractors"]:
-        lines.append(f"| #{a['index']} | {a['label']} | {a['impact']} | [{a['x_min']:.3f}, {a['x_max']:.3f}] |"
-                     f" {100.0 * a['count'] / total:.1f}% |")
+    total = sum(a.count for a in imp.attractors) or 1
+    for a in imp.attractors:
+        lines.append(f"| #{a.index} | {a.label} | {a.impact} | [{a.x_min:.3f}, {a.x_max:.3f}] |"
+                     f" {100.0 * a.count / total:.1f}% |")
     return lines
 
 
-def _closest(data: dict) -> list[str]:
-    c = data.get("closest")
+def _closest(data: StudyData) -> list[str]:
+    c = data.closest
     if not c:
         return ["(not run)"]
-    scores = ", ".join(f"{name} {100 * v:.0f}%" for name, v in sorted(c["scores"].items(), key=lambda kv: -kv[1]))
-    change = ", ".join(f"{k} = {v:.6g}" for k, v in c["change"].items()) or "no parameter change"
+    scores = ", ".join(f"{name} {100 * v:.0f}%" for name, v in sorted(c.scores.items(), key=lambda kv: -kv[1]))
+    change = ", ".join(f"{k} = {v:.6g}" for k, v in c.change.items()) or "no parameter change"
     lines = [
         f"Mean share of agreeing grid points over the rows of Tables 2 and 3, per reading: {scores}. "
-        f"The closest is **{c['name']}** ({c['text']}; {change}). It is rerun here at the study's "
+        f"The closest is **{c.name}** ({c.text}; {change}). It is rerun here at the study's "
         "resolution (without the sensitivity probe). This is an investigation of why the literal model differs, "
-        "not a tuned result: the literal model above stays the headline." + (f" {c['meaning']}" if c.get("meaning") else ""),
+        "not a tuned result: the literal model above stays the headline." + (f" {c.meaning}" if c.meaning else ""),
         "",
-        *_table(TABLE2, c["omega"]["rows"], "Omega"),
+        *_table(TABLE2, c.omega.rows, "Omega"),
         "",
-        *_boundaries(TABLE2_BOUNDARIES, c["omega"], "Omega"),
+        *_boundaries(TABLE2_BOUNDARIES, c.omega, "Omega"),
         "",
-        *_table(TABLE3, c["zeta"]["rows"], "zeta"),
+        *_table(TABLE3, c.zeta.rows, "zeta"),
         "",
-        *_boundaries(TABLE3_BOUNDARIES, c["zeta"], "zeta"),
+        *_boundaries(TABLE3_BOUNDARIES, c.zeta, "zeta"),
         "",
-        f"Impact states under this reading ({c['impact']['shape'][0]}x{c['impact']['shape'][1]} grid):",
+        f"Impact states under this reading ({c.impact.shape[0]}x{c.impact.shape[1]} grid):",
         "",
-        *_impact({"impact": c["impact"]}, basins=None),
+        *_impact(c.impact, basins=None),
         "",
         "Figures: `closest_reading/bifurcation_omega.png`, `closest_reading/bifurcation_zeta.png`.",
     ]
     return lines
 
 
-def _summary(data: dict) -> list[str]:
+def _summary(data: StudyData) -> list[str]:
     out = []
-    for name, seed_rows, key in (("Table 2", TABLE2, "omega"), ("Table 3", TABLE3, "zeta")):
-        rows = data[key]["rows"]
-        verdicts = [row_agreement(s, rows_in(rows, s.lo, s.hi, k == len(seed_rows) - 1))["verdict"]
-                    for k, s in enumerate(seed_rows)]
-        c = Counter(verdicts)
+    for name, seed_rows, sweep in (("Table 2", TABLE2, data.omega), ("Table 3", TABLE3, data.zeta)):
+        c = Counter(a.verdict for a in _table_rows(seed_rows, sweep.rows))
         out.append(f"- {name}: {c['agrees']} of {len(seed_rows)} rows agree, {c['partly']} partly, "
                    f"{c['differs']} differ.")
-    pct = data["impact"]["percentages"]
+    pct = data.impact.percentages
     out.append(f"- Table 4: computed Type III {pct['III']:.1f}% / Type II {pct['II']:.1f}% / Type I {pct['I']:.1f}% "
                f"against the seed's ~45% / ~55% / 0%.")
-    n_sens = sum(1 for key in ("omega", "zeta") for r in data[key]["rows"] if str(r.get("sensitive")) == "True")
-    n_all = sum(len(data[key]["rows"]) for key in ("omega", "zeta"))
+    n_sens = sum(1 for sweep in (data.omega, data.zeta) for r in sweep.rows if r.sensitive)
+    n_all = sum(len(sweep.rows) for sweep in (data.omega, data.zeta))
     out.append(f"- {n_sens} of {n_all} sweep points end on a different attractor when the zero initial condition is "
                f"perturbed by 1e-9: there the label from zero initial conditions is not robust.")
     return out
 
 
-def build_report(data: dict) -> str:
+def build_report(data: StudyData) -> str:
     """The report text (Markdown) for a study's data."""
-    cfg = data["config"]
-    orbit = cfg["orbit"]
+    cfg = data.config
+    orbit = cfg.orbit
     lines = [
         "# Reproduction of the seed study: spur-gear pair with backlash and time-varying mesh stiffness",
         "",
@@ -199,17 +222,17 @@ def build_report(data: dict) -> str:
         "Integrated by the SpurGearPair FMU's exact piecewise-linear Co-Simulation solver, one doStep per "
         "excitation period; every stiffness switch and contact crossing is located.",
         "",
-        f"Settings: zero initial conditions; {orbit['n_transient']} transient periods, {orbit['n_sample']} sampled; "
-        f"Omega step {cfg['omega_step']:g}, zeta step {cfg['zeta_step']:g}, impact grid "
-        f"{data['impact']['shape'][0]}x{data['impact']['shape'][1]}. Labels come from the evidence-based "
+        f"Settings: zero initial conditions; {orbit.n_transient} transient periods, {orbit.n_sample} sampled; "
+        f"Omega step {cfg.omega_step:g}, zeta step {cfg.zeta_step:g}, impact grid "
+        f"{data.impact.shape[0]}x{data.impact.shape[1]}. Labels come from the evidence-based "
         "classifier (period on both halves of the window; chaos only with LLE > 0 and 0-1 test K > 0.8; "
-        "otherwise `unresolved`)." + (" **Quick run: coarse grids, not the study.**" if data.get("quick") else ""),
+        "otherwise `unresolved`)." + (" **Quick run: coarse grids, not the study.**" if data.quick else ""),
         "",
-        f"Wall time: {data['wall_time']:.1f} s on {data['jobs']} worker processes, of which "
-        f"{data.get('study_time', data['wall_time']):.1f} s for the seed's studies (Tables 2-4 with LLEs, "
+        f"Wall time: {data.wall_time:.1f} s on {data.jobs} worker processes, of which "
+        f"{data.study_time:.1f} s for the seed's studies (Tables 2-4 with LLEs, "
         "sensitivity probes and boundary bisection, and the study points) and the rest for the alternative "
         "readings and the figures "
-        "(" + ", ".join(f"{k}: {v:.1f} s" for k, v in data["timings"].items()) + ").",
+        "(" + ", ".join(f"{p.name}: {p.seconds:.1f} s" for p in data.timings) + ").",
         "",
         "## Summary",
         "",
@@ -217,27 +240,27 @@ def build_report(data: dict) -> str:
         "",
         "## Table 2: motion type vs Omega (zeta = 0.02)",
         "",
-        *_table(TABLE2, data["omega"]["rows"], "Omega"),
+        *_table(TABLE2, data.omega.rows, "Omega"),
         "",
         "Seed boundaries against the computed ones:",
         "",
-        *_boundaries(TABLE2_BOUNDARIES, data["omega"], "Omega"),
+        *_boundaries(TABLE2_BOUNDARIES, data.omega, "Omega"),
         "",
         "Computed intervals (runs of at least 3 grid points with one label; shorter runs form 'mixed' stretches):",
         "",
-        *_segments(data["omega"], "Omega"),
+        *_segments(data.omega, "Omega"),
         "",
         "## Table 3: motion type vs zeta (Omega = 0.7)",
         "",
-        *_table(TABLE3, data["zeta"]["rows"], "zeta"),
+        *_table(TABLE3, data.zeta.rows, "zeta"),
         "",
-        *_boundaries(TABLE3_BOUNDARIES, data["zeta"], "zeta"),
+        *_boundaries(TABLE3_BOUNDARIES, data.zeta, "zeta"),
         "",
-        *_segments(data["zeta"], "zeta"),
+        *_segments(data.zeta, "zeta"),
         "",
         "## Table 4: impact states (Omega = 0.7, zeta = 0.02)",
         "",
-        *_impact(data),
+        *_impact(data.impact),
         "",
         "## Points the seed singles out",
         "",
@@ -249,7 +272,7 @@ def build_report(data: dict) -> str:
         "## Alternative readings of the seed's model",
         "",
         "Each reading is run on a coarser grid (Omega step "
-        f"{cfg['reading_omega_step']:g}, zeta step {cfg['reading_zeta_step']:g}); a cell gives the share of grid "
+        f"{cfg.reading_omega_step:g}, zeta step {cfg.reading_zeta_step:g}); a cell gives the share of grid "
         "points in the seed's interval that carry the seed's motion, with the most common computed label; "
         "◆ marks a change of 20 points or more from the literal reading. Sampling the Poincaré section at "
         "another phase of the period gives a conjugate map with the same periods, so it changes no label "
@@ -272,7 +295,7 @@ def build_report(data: dict) -> str:
     return "\n".join(lines)
 
 
-def write_report(data: dict, path: Path) -> Path:
+def write_report(data: StudyData, path: Path) -> Path:
     """Write :func:`build_report` to ``path``."""
     path.write_text(build_report(data))
     return path

@@ -16,7 +16,7 @@ class SeedRow:
     lo: float
     hi: float
     motion: str            # as the seed writes it
-    accepted: tuple        # labels counted as agreeing
+    accepted: tuple[str, ...]  # labels counted as agreeing
     note: str = ""
 
 

@@ -135,7 +135,7 @@ def test_impact_map_and_sweep_outputs_do_not_depend_on_completion_order(tmp_path
     maps = [impact_map(GearSystem(orbit=OrbitSettings(200, 64)), shape=(6, 5), jobs=2, progress=False)
             for _ in range(2)]
     assert np.array_equal(maps[0].attractor, maps[1].attractor)
-    assert [a["label"] for a in maps[0].attractors] == [a["label"] for a in maps[1].attractors]
+    assert maps[0].attractors == maps[1].attractors
     texts = []
     for attempt in range(2):
         out = tmp_path / f"run{attempt}"

@@ -1,37 +1,46 @@
-"""The report is built from the study's data, row by row, beside the seed's rows."""
+"""The report is built from the study's typed data, row by row, beside the seed's rows."""
 
+import dataclasses
+import json
 import re
 
 import numpy as np
 import pytest
 
+from pysim.analysis import PointRecord
+from pysim.impactmap import Attractor
+from pysim.records import from_data, to_data
 from pysim.report import build_report, row_agreement, rows_in
 from pysim.seed import TABLE2, TABLE3
 from pysim.study import grid, segment
+from pysim.studydata import (Boundary, ImpactSummary, Phase, Segment, StudyConfig, StudyData, StudyPoint,
+                             SweepStudy, ThirdLabel)
+from pysim.sweep import SweepRow
+
+
+def _row(param, value, label, sensitive=False, lle=-0.02):
+    return SweepRow(label=label, period=int(label[1:]) if label.startswith("P") else None, lle=lle, k01=None,
+                    impact="II", x_min=-0.5, x_max=1.5, sensitive=sensitive, probe_label=label, reason="test",
+                    param=param, value=float(value), direction="zero", x_final=0.0, v_final=0.0)
 
 
 def _sweep(param, values, label_of):
-    rows = [{"value": float(v), "label": label_of(v), "direction": "zero", "lle": -0.02, "sensitive": "False"}
-            for v in values]
-    labels = [r["label"] for r in rows]
-    return {"param": param, "rows": rows, "segments": segment([r["value"] for r in rows], labels),
-            "boundaries": [{"at": 0.8, "lo": 0.7999, "hi": 0.8001, "from": "P1", "to": "P2", "third": None}],
-            "tolerance": 1e-4}
+    rows = [_row(param, v, label_of(v)) for v in values]
+    return SweepStudy(param=param, rows=rows, segments=segment([r.value for r in rows], [r.label for r in rows]),
+                      boundaries=[Boundary(0.7999, 0.8001, 0.8, "P1", "P2", ThirdLabel(0.80005, "chaos"))],
+                      tolerance=1e-4, complete=True)
 
 
-def _data(omega_label, zeta_label, percentages):
-    return {
-        "config": {"orbit": {"n_transient": 10, "n_sample": 20}, "omega_step": 0.01, "zeta_step": 0.001,
-                   "reading_omega_step": 0.05, "reading_zeta_step": 0.005},
-        "jobs": 1,
-        "wall_time": 1.0,
-        "timings": {"x": 1.0},
-        "omega": _sweep("Omega", grid(0.7, 1.7, 0.01), omega_label),
-        "zeta": _sweep("zeta", grid(0.0, 0.025, 0.001), zeta_label),
-        "impact": {"percentages": percentages, "attractors": [], "shape": [4, 4]},
-        "points": [],
-        "readings": [],
-    }
+def _data(omega_label, zeta_label, percentages, points=()):
+    return StudyData(
+        config=StudyConfig(omega_step=0.01, zeta_step=0.001, reading_omega_step=0.05, reading_zeta_step=0.005),
+        quick=False, jobs=1,
+        omega=_sweep("Omega", grid(0.7, 1.7, 0.01), omega_label),
+        zeta=_sweep("zeta", grid(0.0, 0.025, 0.001), zeta_label),
+        impact=ImpactSummary(percentages, [Attractor(0, "P2", 2, "III", -1.9, 2.9, [(1.0, 0.5), (-1.0, 0.2)], 16)],
+                             (4, 4)),
+        points=list(points), readings=[], closest=None, seed_tables={"table2": list(TABLE2)},
+        timings=[Phase("Omega sweep", 2.0, True), Phase("figures", 5.0, False)], wall_time=7.5)
 
 
 def _row_line(text, interval):
@@ -54,22 +63,48 @@ def test_rows_follow_the_data_not_fixed_text():
     # every seed row appears
     for seed in TABLE2 + TABLE3:
         assert f"| {seed.lo:g} – {seed.hi:g} |" in one
+    # the seed-study time is the sum of the phases marked as seed studies, not of every phase
+    assert "of which 2.0 s for the seed's studies" in one
+    assert "P1 → P2 (third label chaos at 0.80005)" in one
 
 
 def test_row_agreement_counts_grid_points_in_the_interval():
-    rows = [{"value": v, "label": "P2" if v < 0.85 else "P4", "sensitive": "True" if v == 0.81 else "False"}
+    rows = [_row("Omega", v, "P2" if v < 0.85 else "P4", sensitive=(v == 0.81))
             for v in np.round(np.arange(0.80, 0.87, 0.01), 2)]
     inside = rows_in(rows, TABLE2[1].lo, TABLE2[1].hi, last=False)
-    assert [r["value"] for r in inside] == [0.80, 0.81, 0.82, 0.83, 0.84, 0.85, 0.86]
+    assert [r.value for r in inside] == [0.80, 0.81, 0.82, 0.83, 0.84, 0.85, 0.86]
     result = row_agreement(TABLE2[1], inside)
-    assert result["fraction"] == pytest.approx(5 / 7)
-    assert result["verdict"] == "partly"
-    assert result["sensitive"] == 1
+    assert result.fraction == pytest.approx(5 / 7)
+    assert result.verdict == "partly"
+    assert result.sensitive == 1
+    unprobed = [dataclasses.replace(r, sensitive=None) for r in inside]
+    assert row_agreement(TABLE2[1], unprobed).sensitive is None
 
 
 def test_segments_merge_short_runs_into_mixed_stretches():
     values = list(range(12))
     labels = ["P1"] * 4 + ["chaos", "P3", "chaos"] + ["P2"] * 5
     segs = segment(values, labels)
-    assert [(s["label"], s["lo"], s["hi"]) for s in segs] == [("P1", 0, 3), ("mixed", 4, 6), ("P2", 7, 11)]
-    assert segs[1]["labels"] == ["P3", "chaos"]
+    assert [(s.label, s.lo, s.hi) for s in segs] == [("P1", 0, 3), ("mixed", 4, 6), ("P2", 7, 11)]
+    assert segs[1].labels == ("P3", "chaos")
+
+
+def test_study_data_reads_back_with_its_types(tmp_path):
+    point = StudyPoint("Omega", 0.9, PointRecord("P8", 8, -0.02, None, "III", -2.0, 3.0, False, "P8", "ok"),
+                       PointRecord("chaos", None, 0.05, 0.99, "III", -2.5, 3.1, None, None, "ok"))
+    data = _data(lambda v: "P1", lambda z: "P3", {"III": 45.0, "II": 55.0, "I": 0.0, "no-contact": 0.0}, [point])
+    back = StudyData.from_json(data.to_json(tmp_path / "study.json"))
+    assert back == data
+    assert back.points[0].exact.sensitive is False and back.points[0].cvode.sensitive is None
+    assert isinstance(back.omega.segments[0], Segment) and isinstance(back.config.impact_shape, tuple)
+    assert build_report(back) == build_report(data)
+    assert json.loads((tmp_path / "study.json").read_text())["study_time"] == 2.0
+
+
+def test_reading_back_refuses_a_flag_spelled_as_text():
+    record = to_data(PointRecord("P1", 1, -0.02, None, "II", -0.5, 1.5, False, "P1", "ok"))
+    assert from_data(PointRecord, record).sensitive is False
+    with pytest.raises(TypeError, match="sensitive"):
+        from_data(PointRecord, {**record, "sensitive": "False"})
+    with pytest.raises(TypeError, match="period"):
+        from_data(PointRecord, {**record, "period": 1.5})
