@@ -92,9 +92,9 @@ def _spread(pts: np.ndarray) -> float:
     return float(np.ptp(pts, axis=0).max())
 
 
-def _tolerance(pts: np.ndarray, rel_tol: float, scale: float | None) -> float:
+def _tolerance(pts: np.ndarray, rel_tol: float, scale: float | None, abs_tol: float | None = None) -> float:
     """Absolute distance under which two Poincaré points count as equal."""
-    return rel_tol * max(_spread(pts), scale or 0.0, SCALE_FLOOR)
+    return abs_tol if abs_tol is not None else rel_tol * max(_spread(pts), scale or 0.0, SCALE_FLOOR)
 
 
 def _repeats_with(pts: np.ndarray, n: int, tol: float) -> bool:
@@ -103,7 +103,7 @@ def _repeats_with(pts: np.ndarray, n: int, tol: float) -> bool:
 
 
 def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int = 64,
-                  scale: float | None = None) -> int | None:
+                  scale: float | None = None, abs_tol: float | None = None) -> int | None:
     """Smallest period of a Poincaré sequence.
 
     Parameters
@@ -120,6 +120,8 @@ def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int 
         Size of the attractor known to the caller (e.g. the orbit's X range),
         so that a period-1 orbit, whose Poincaré points have no spread, is
         judged on the orbit's scale rather than on ``SCALE_FLOOR``.
+    abs_tol : float, optional
+        An absolute tolerance to use instead of ``rel_tol * s``.
 
     Returns
     -------
@@ -128,7 +130,7 @@ def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int 
         for all ``i``, or ``None``.
     """
     pts = _as_points(points)
-    tol = _tolerance(pts, rel_tol, scale)
+    tol = _tolerance(pts, rel_tol, scale, abs_tol)
     for n in range(1, min(max_period, len(pts) // 2) + 1):
         if _repeats_with(pts, n, tol):
             return n

@@ -92,6 +92,11 @@ class GearParams:
         return asdict(self)
 
 
+def contact_region(x: float) -> int:
+    """Contact state of ``X`` (the FMU's ``contact``): 1 drive flank (``X > 1``), -1 back flank (``X < -1``), 0 apart."""
+    return 1 if x > 1.0 else (-1 if x < -1.0 else 0)
+
+
 def dead_zone(x: float) -> float:
     """Backlash function ``f(X)``: ``X - 1`` above 1, ``0`` inside, ``X + 1`` below -1."""
     if x > 1.0:

@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from pysim.params import GearParams
+from pysim.params import GearParams, contact_region
 
 #: Contact regions: +1 drive side (X > 1), 0 separated, -1 back side (X < -1).
 Region = int
@@ -182,7 +182,7 @@ def initial_region(params: GearParams, x: float, v: float, tau: float = 0.0) -> 
     acceleration does (``f`` is continuous, so it is the same on both sides).
     """
     if abs(x) != 1.0:
-        return 1 if x > 1.0 else (-1 if x < -1.0 else 0)
+        return contact_region(x)
     level = int(x)
     motion = v
     if motion == 0.0:

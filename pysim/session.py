@@ -49,6 +49,7 @@ STEP_COUNTERS = ("contact", "nContact", "nGrazing")
 
 #: fmi2Status values above this one (fmi2Discard, fmi2Error, fmi2Fatal) mean the call failed.
 FMI2_WARNING = 1
+FMI2_ERROR = 3
 
 
 class FmuError(RuntimeError):
@@ -82,6 +83,45 @@ class SolverSettings:
                 raise ValueError(f"{name} = {value!r} is outside the allowed range: {name} > 0")
 
 
+class FmuLog:
+    """FMI 2.0 callbacks whose logger keeps every ``(status, category, message)``.
+
+    fmpy's native logger proxy formats the FMU's printf-style message before it
+    reaches Python, so ``message`` is the final text. Keep the object alive as
+    long as any instance created with :attr:`callbacks` (ctypes callbacks must
+    outlive their users).
+    """
+
+    def __init__(self) -> None:
+        self.messages: list[tuple[int, str, str]] = []
+        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._free = fmi2CallbackFreeMemoryTYPE(free)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        self.callbacks.allocateMemory = self._alloc
+        self.callbacks.freeMemory = self._free
+        addLoggerProxy(ctypes.byref(self.callbacks))
+
+    def _log(self, env, instance_name, status, category, message) -> None:
+        self.messages.append((int(status), (category or b"").decode("utf-8", "replace"),
+                              (message or b"").decode("utf-8", "replace")))
+
+    def clear(self) -> None:
+        self.messages.clear()
+
+    def errors(self) -> list[str]:
+        """Messages logged with status fmi2Error or worse."""
+        return [m for s, _, m in self.messages if s >= FMI2_ERROR]
+
+    def text(self) -> str:
+        return "\n".join(m for _, _, m in self.messages)
+
+    def last(self) -> str:
+        """The latest message, or ``"no message"``."""
+        return self.messages[-1][2] if self.messages else "no message"
+
+
 class FmuSession:
     """A loaded FMU with one reusable Co-Simulation instance.
 
@@ -100,26 +140,14 @@ class FmuSession:
         atexit.register(shutil.rmtree, self.unzip_dir, True)
         self.model_description = fmpy.read_model_description(self.unzip_dir)
         self.vr = {v.name: v.valueReference for v in self.model_description.modelVariables}
-        self.messages: list[str] = []
-        self._callbacks = self._make_callbacks()
+        self.log = FmuLog()
+        self._callbacks = self.log.callbacks
         self.slave = self._new_slave("pysim")
         self._me_model: FMU2Model | None = None
         self._time = 0.0
         self._bind_fast_path()
 
     # ------------------------------------------------------------------ set-up
-    def _make_callbacks(self) -> fmi2CallbackFunctions:
-        def log(env, instance, status, category, message):
-            self.messages.append(message.decode("utf-8", "replace"))
-
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(log)
-        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        # fmpy's C proxy formats the FMU's printf-style message before Python sees it
-        addLoggerProxy(ctypes.byref(callbacks))
-        return callbacks
-
     def _new_slave(self, name: str) -> FMU2Slave:
         md = self.model_description
         slave = FMU2Slave(
@@ -148,8 +176,7 @@ class FmuSession:
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
-        message = self.messages[-1] if self.messages else "no message"
-        return FmuError(f"{what}: {message}")
+        return FmuError(f"{what}: {self.log.last()}")
 
     def start(
         self,
@@ -170,7 +197,7 @@ class FmuSession:
             raise ValueError(f"start() runs the Co-Simulation instance; solver {settings.solver!r} is not one of "
                              f"its integrators ({', '.join(SOLVERS)}); use simulate_me for Model Exchange")
         slave = self.slave
-        self.messages.clear()
+        self.log.clear()
         try:
             slave.reset()
             names = list(params.as_dict()) + ["X", "V", "rtol", "atol"]
@@ -238,7 +265,7 @@ class FmuSession:
             self._me_model.instantiate(callbacks=self._callbacks, loggingOn=False)
         else:
             self._me_model.reset()
-        self.messages.clear()
+        self.log.clear()
         try:
             return fmpy.simulate_fmu(
                 self.unzip_dir, model_description=md, fmu_instance=self._me_model, fmi_type="ModelExchange",

@@ -2,8 +2,10 @@
 
 The FMU under test is ``build/SpurGearPair.fmu`` (``make fmu`` builds it).
 Helpers here drive it through fmpy's :class:`~fmpy.fmi2.FMU2Slave` (and the
-raw ctypes functions it wraps) with a logger that captures every message, so
-tests can assert on both the status codes and the logged text.
+raw ctypes functions it wraps) with pysim's logger (:class:`pysim.session.FmuLog`),
+which captures every message, so tests can assert on both the status codes and
+the logged text. Model Exchange runs, period detection and contact regions are
+pysim's own functions, not re-implementations.
 """
 
 from __future__ import annotations
@@ -17,6 +19,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from pysim import classify
+from pysim.orbit import OrbitSettings, integrate_orbit
+from pysim.params import contact_region
+from pysim.session import ME_SOLVER, FmuLog, SolverSettings
+from pysim.system import GearSystem
 
 ROOT = Path(__file__).resolve().parents[1]
 FMU_FILE = ROOT / "build" / "SpurGearPair.fmu"
@@ -78,46 +86,8 @@ def slaves(unzip_dir, model_description, vrs):
 
 # ---------------------------------------------------------------- logging
 
-
-class LogCapture:
-    """fmi2CallbackFunctions whose logger appends (status, category, message).
-
-    fmpy's native logger proxy formats the variadic message before it reaches
-    Python, so ``message`` is the final text.
-    """
-
-    def __init__(self) -> None:
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-        )
-        from fmpy.logging import addLoggerProxy
-
-        self.messages: list[tuple[int, str, str]] = []
-        # keep references: ctypes callbacks must outlive the FMU instance
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
-        self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._free = fmi2CallbackFreeMemoryTYPE(free)
-        self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
-        self.callbacks.allocateMemory = self._alloc
-        self.callbacks.freeMemory = self._free
-        addLoggerProxy(ctypes.byref(self.callbacks))
-
-    def _log(self, env, instance_name, status, category, message) -> None:
-        self.messages.append((int(status), (category or b"").decode(), (message or b"").decode()))
-
-    def clear(self) -> None:
-        self.messages.clear()
-
-    def errors(self) -> list[str]:
-        return [m for s, _, m in self.messages if s >= 3]
-
-    def text(self) -> str:
-        return "\n".join(m for _, _, m in self.messages)
+#: fmi2CallbackFunctions whose logger keeps (status, category, message): pysim's own.
+LogCapture = FmuLog
 
 
 # ------------------------------------------------------------------ slave
@@ -200,20 +170,11 @@ def cs_poincare(slaves, params, n_periods: int, x0: float = 0.0, v0: float = 0.0
 
 
 def me_poincare(fmu_path, params, n_periods: int, relative_tolerance: float) -> np.ndarray:
-    """Poincaré points from Model Exchange via fmpy.simulate_fmu (fmpy's CVODE)."""
-    from fmpy import simulate_fmu
-
-    T = params.period
-    res = simulate_fmu(str(fmu_path), fmi_type="ModelExchange", start_values=asdict(params),
-                       stop_time=n_periods * T, output_interval=T, relative_tolerance=relative_tolerance,
-                       output=["X", "V"])
-    t = res["time"]
-    points = []
-    for n in range(n_periods + 1):
-        idx = np.nonzero(np.abs(t - n * T) <= 1e-9 * max(1.0, n * T))[0]
-        assert len(idx), f"ModelExchange result has no row at tau = {n} T"
-        points.append((res["X"][idx[-1]], res["V"][idx[-1]]))
-    return np.array(points)
+    """(n_periods + 1, 2) Poincaré points from Model Exchange: pysim's fmpy driver (rows selected by time)."""
+    system = GearSystem(params, SolverSettings(ME_SOLVER, rtol=relative_tolerance),
+                        OrbitSettings(0, n_periods, dense_per_period=1), fmu_path=fmu_path)
+    orbit = integrate_orbit(system)
+    return np.column_stack((orbit.x, orbit.v))
 
 
 @lru_cache(maxsize=None)
@@ -224,16 +185,13 @@ def oracle(params, x0: float = 0.0, v0: float = 0.0, n_periods: int = 20):
     return integrate_orbit(params, x0, v0, n_periods, rtol=1e-12, atol=1e-12)
 
 
-def region_of(x: float) -> int:
-    return 1 if x > 1.0 else (-1 if x < -1.0 else 0)
+#: Contact state of X, as the FMU reports it: pysim's own.
+region_of = contact_region
 
 
 def detect_period(points: np.ndarray, tol: float = 1e-9, max_period: int = 12):
-    """Smallest q with |P[n+q] - P[n]| < tol over the given points, or None."""
-    for q in range(1, max_period + 1):
-        if len(points) > q and np.max(np.abs(points[q:] - points[:-q])) < tol:
-            return q
-    return None
+    """Smallest period of the Poincaré points within the absolute ``tol``: pysim's classifier's detector."""
+    return classify.detect_period(points, abs_tol=tol, max_period=max_period)
 
 
 def numbers_in(text: str) -> list[float]:
