@@ -34,6 +34,7 @@ from .classify import MIN_01_POINTS
 from .orbit import OrbitSettings
 from .params import MODEL_PARAMETERS, GearParams
 from .plots import FORMATS
+from .scaleout import add_engine_options, resumable_run
 from .session import SOLVER_CHOICES, SolverSettings, fmu_file
 from .system import GearSystem
 
@@ -257,8 +258,9 @@ def cmd_sweep(args) -> int:
     values = _sweep_values(args, system)
     out = output_folder(Path(args.out or f"results/sweep_{args.param}"), "--out")
     t0 = time.perf_counter()
-    result = run_sweep(system, args.param, values, start=args.start_mode, direction=args.direction,
-                       probe=args.probe, jobs=args.jobs, csv_path=out / "sweep.csv")
+    with resumable_run(args, out):  # --scheduler/--cluster; resumes from out/points.sqlite
+        result = run_sweep(system, args.param, values, start=args.start_mode, direction=args.direction,
+                           probe=args.probe, jobs=args.jobs, csv_path=out / "sweep.csv")
     save_clouds(result, out / "poincare.npz", system)
     rows = result.sorted_rows()
     if rows:
@@ -289,7 +291,8 @@ def cmd_impact_map(args) -> int:
     out = output_folder(Path(args.out or "results/impact_map"), "--out")
     params = system.params
     t0 = time.perf_counter()
-    m = impact_map(system, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv), jobs=args.jobs)
+    with resumable_run(args, out):  # --scheduler/--cluster; resumes from out/points.sqlite
+        m = impact_map(system, tuple(args.x_range), tuple(args.v_range), (args.nx, args.nv), jobs=args.jobs)
     np.savez_compressed(out / "impact_map.npz", x0=m.x0, v0=m.v0, impact=m.impact, attractor=m.attractor,
                         labels=m.labels, meta=json.dumps({"params": params.as_dict(), "attractors": to_data(m.attractors),
                                                           "complete": m.complete}))
@@ -349,7 +352,9 @@ def cmd_plot(args) -> int:
 def cmd_reproduce(args) -> int:
     from .study import reproduce
 
-    return reproduce(output_folder(Path(args.out), "--out"), jobs=args.jobs, quick=args.quick)
+    out = output_folder(Path(args.out), "--out")
+    with resumable_run(args, out, keep=args.resume):
+        return reproduce(out, jobs=args.jobs, quick=args.quick)
 
 
 def cmd_regression(args) -> int:
@@ -400,6 +405,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direction", choices=DIRECTIONS, default=DEFAULT_DIRECTION)
     p.add_argument("--probe", action="store_true", help="flag sensitivity to initial conditions per point")
     _jobs_option(p)
+    add_engine_options(p)
     p.add_argument("--out", help="output folder (default results/sweep_<param>)")
     p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
     p.set_defaults(func=cmd_sweep)
@@ -412,6 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--x-range", type=_finite, nargs=2, default=IMPACT_WINDOW.x_range, metavar=("LO", "HI"))
     p.add_argument("--v-range", type=_finite, nargs=2, default=IMPACT_WINDOW.v_range, metavar=("LO", "HI"))
     _jobs_option(p)
+    add_engine_options(p)
     p.add_argument("--out", help="output folder (default results/impact_map)")
     p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
     p.set_defaults(func=cmd_impact_map)
@@ -430,6 +437,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results")
     _jobs_option(p)
     p.add_argument("--quick", action="store_true", help="coarse grids (a smoke run, not the study)")
+    add_engine_options(p)
+    p.add_argument("--resume", action="store_true",
+                   help="keep every finished point in OUT/points.sqlite and take those of an interrupted run")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("regression", help="compare a fast subset with tests/golden/")
@@ -441,6 +451,9 @@ def build_parser() -> argparse.ArgumentParser:
     from .continuation_cli import add_parsers  # orbit --refine, continue
 
     add_parsers(sub)
+    from .chart_cli import add_parsers as add_chart_parser  # chart
+
+    add_chart_parser(sub)
     return parser
 
 

@@ -35,7 +35,19 @@ _MISSING = object()
 
 
 class SettingsMismatch(ValueError):
-    """The store holds a run with other settings (the message names the differences)."""
+    """The store holds a run with other settings (the message names the differences).
+
+    Attributes
+    ----------
+    path : Path
+    differences : str
+        ``name: stored ..., now ...`` per differing setting.
+    """
+
+    def __init__(self, path: Path, differences: str) -> None:
+        self.path, self.differences = path, differences
+        super().__init__(f"{path} holds a run with other settings ({differences}); "
+                         "use another file or delete this one to start over")
 
 
 def point_key(func: Callable[..., Any], args: tuple) -> str:
@@ -80,9 +92,7 @@ class PointStore:
             self._db.commit()
         elif row[0] != wanted:
             self._db.close()
-            raise SettingsMismatch(f"{self.path} holds a run with other settings "
-                                   f"({_differences(json.loads(row[0]), json.loads(wanted))}); "
-                                   f"choose another output folder or delete {self.path} to start over")
+            raise SettingsMismatch(self.path, _differences(json.loads(row[0]), json.loads(wanted)))
 
     def get(self, key: str, default: Any = None) -> Any:
         """The stored result of ``key``, or ``default``."""

@@ -1,0 +1,220 @@
+"""Scale-out benchmarks (issue 10): per-period cost, engines, chart throughput, memory, projection.
+
+``python -m pysim.bench_scale --out results/bench_scale.json`` (``make
+bench-scale``, run by ``make bench``) measures
+
+* the cost per excitation period through pysim (one ``fmi2DoStep`` per period,
+  :meth:`pysim.session.FmuSession.run_steps`) and inside the FMU (one
+  ``fmi2DoStep`` over all the periods, so no per-period call overhead), with
+  the exact solver; and the batch entry point's when the FMU exports one;
+* the same zero-start sweep on the local process pool and on a local Dask
+  cluster of the same size (cluster start-up reported apart), and on one
+  worker against two;
+* chart cells per second per core on a small chart of the seed's plane;
+* the peak memory (summed RSS of the process tree) of a chart run at two sizes;
+* a projection, from the measured cost per cell, of a 1000 x 1000 chart on 1,
+  2, 64 and 512 workers.
+
+A measurement, not a test: every target is printed with its figure and PASS or
+MISS; nothing fails on a slow or busy machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import psutil
+
+from .chart import Axis, ChartSpec, run_chart
+from .engines import ProcessEngine, SerialEngine, default_jobs, make_engine, use_engine
+from .orbit import OrbitSettings
+from .session import DEFAULT_FMU, get_session
+from .seed import OMEGA_RANGE, TABLE2_ZETA, ZETA_RANGE
+from .sweep import run_sweep, sweep_values
+from .system import GearSystem
+
+#: Targets of issue 10.
+TARGET_PYSIM_US, TARGET_FMU_US = 3.0, 2.5
+TARGET_DASK_OVERHEAD, TARGET_TWO_WORKERS = 0.10, 1.8
+#: Periods timed per frequency, and the frequencies (periodic and chaotic motion).
+PERIODS = 20_000
+OMEGAS = (0.7, 0.9, 1.219, 1.3)
+#: The sweep timed on every engine, at the seed's run lengths.
+SWEEP_POINTS = 120
+#: Chart sizes of the memory measurement (short orbits: memory, not physics, is measured).
+MEMORY_SIZES = ((40, 25), (160, 100))
+MEMORY_ORBIT = ("--transient", "20", "--sample", "32")
+#: Cells of the projected chart and the worker counts.
+PROJECTED_CELLS = 1000 * 1000
+PROJECTED_WORKERS = (1, 2, 64, 512)
+
+
+def batch_symbols(fmu: Path = DEFAULT_FMU) -> list[str]:
+    """Exported functions of the FMU's binary that are not FMI 2 functions (a batch entry point)."""
+    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
+        name = next(n for n in z.namelist() if n.startswith("binaries/linux64/") and n.endswith(".so"))
+        path = z.extract(name, tmp)
+        out = subprocess.run(["nm", "-D", "--defined-only", path], capture_output=True, text=True, check=True).stdout
+    return [line.split()[-1] for line in out.splitlines() if " T " in line and not line.split()[-1].startswith("fmi2")]
+
+
+def per_period_costs() -> dict:
+    """Microseconds per excitation period through pysim and inside the FMU, exact solver."""
+    session = get_session()
+    system = GearSystem(orbit=OrbitSettings(0, 1))
+    rows = {}
+    for omega in OMEGAS:
+        s = system.with_value("Omega", omega)
+        session.start(s.params, 0.0, 0.0, s.solver)
+        session.run_steps(500, s.period)  # past the start-up transient
+        t0 = time.perf_counter()
+        session.run_steps(PERIODS, s.period)
+        stepped = (time.perf_counter() - t0) / PERIODS * 1e6
+        session.start(s.params, 0.0, 0.0, s.solver)
+        session.run_steps(500, s.period)
+        t0 = time.perf_counter()
+        session.step(PERIODS * s.period)
+        inside = (time.perf_counter() - t0) / PERIODS * 1e6
+        rows[str(omega)] = {"pysim_us": stepped, "fmu_us": inside}
+    return {"per_omega": rows, "pysim_us": float(np.median([r["pysim_us"] for r in rows.values()])),
+            "fmu_us": float(np.median([r["fmu_us"] for r in rows.values()]))}
+
+
+def _timed_sweep(system: GearSystem, values: np.ndarray) -> tuple[float, list]:
+    t0 = time.perf_counter()
+    rows = run_sweep(system, "Omega", values, progress=False).sorted_rows()
+    return time.perf_counter() - t0, rows
+
+
+def engine_comparison(workers: int) -> dict:
+    """The same sweep on one process, the pool of ``workers`` and a Dask cluster of ``workers``."""
+    system = GearSystem().with_value("zeta", TABLE2_ZETA)
+    values = sweep_values(*OMEGA_RANGE, SWEEP_POINTS)
+    with use_engine(SerialEngine()):
+        one, reference = _timed_sweep(system, values)
+    with use_engine(ProcessEngine(workers)):
+        _timed_sweep(system, values[:4 * workers])  # workers forked and FMU loaded before timing
+        pool, pool_rows = _timed_sweep(system, values)
+    t0 = time.perf_counter()
+    engine = make_engine(cluster=f"local:{workers}")
+    start_up = time.perf_counter() - t0
+    with use_engine(engine):
+        _timed_sweep(system, values[:4 * workers])
+        dask, dask_rows = _timed_sweep(system, values)
+    return {"points": SWEEP_POINTS, "workers": workers, "one_process_s": one, "pool_s": pool, "dask_s": dask,
+            "dask_start_s": start_up, "dask_over_pool": dask / pool - 1, "speedup": one / pool,
+            "identical": pool_rows == reference and dask_rows == reference,
+            "ms_per_point_one_process": one / SWEEP_POINTS * 1e3}
+
+
+def chart_throughput(workers: int, tmp: Path) -> dict:
+    """Cells per second per core of a small zero-start chart of the seed's plane."""
+    spec = ChartSpec(Axis("Omega", *OMEGA_RANGE, 24), Axis("zeta", *ZETA_RANGE, 10))
+    with use_engine(ProcessEngine(workers)):
+        t0 = time.perf_counter()
+        result = run_chart(GearSystem(), spec, tmp / "throughput.nc", progress=False)
+        wall = time.perf_counter() - t0
+    cells = result.cells
+    return {"cells": cells, "workers": workers, "wall_s": wall, "cells_per_s_per_core": cells / wall / workers,
+            "core_s_per_cell": wall * workers / cells}
+
+
+def _tree_rss(process: psutil.Process) -> int:
+    total = 0
+    for p in [process, *process.children(recursive=True)]:
+        try:
+            total += p.memory_info().rss
+        except psutil.NoSuchProcess:
+            pass
+    return total
+
+
+def chart_memory(tmp: Path) -> list[dict]:
+    """Peak summed RSS of ``pysim chart`` runs of two sizes (short orbits)."""
+    out = []
+    for nx, ny in MEMORY_SIZES:
+        folder = tmp / f"mem_{nx}x{ny}"
+        cmd = [sys.executable, "-m", "pysim", "chart", "--x", "Omega", *map(str, OMEGA_RANGE), "--nx", str(nx),
+               "--y", "zeta", *map(str, ZETA_RANGE), "--ny", str(ny), *MEMORY_ORBIT, "--out", str(folder)]
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        handle, peak = psutil.Process(proc.pid), 0
+        while proc.poll() is None:
+            peak = max(peak, _tree_rss(handle))
+            time.sleep(0.1)
+        out.append({"cells": nx * ny, "peak_mib": peak / 2**20, "wall_s": time.perf_counter() - t0,
+                    "status": proc.returncode})
+    return out
+
+
+def projection(core_s_per_cell: float, efficiency: float) -> list[dict]:
+    """Wall time of a 1000 x 1000 chart from the measured cost per cell."""
+    rows = []
+    for workers in PROJECTED_WORKERS:
+        eff = 1.0 if workers == 1 else efficiency
+        rows.append({"workers": workers, "hours": PROJECTED_CELLS * core_s_per_cell / (workers * eff) / 3600})
+    return rows
+
+
+def _verdict(ok: bool) -> str:
+    return "PASS" if ok else "MISS"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m pysim.bench_scale", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="results/bench_scale.json")
+    args = parser.parse_args(argv)
+    workers = min(2, default_jobs())
+    results: dict = {"cores": default_jobs(), "load_average": os.getloadavg()}
+    symbols = batch_symbols()
+    results["batch_symbols"] = symbols
+    print(f"batch entry point: {', '.join(symbols) if symbols else 'not exported by this FMU (plain FMI only)'}")
+    costs = results["per_period"] = per_period_costs()
+    print(f"per period, exact solver: through pysim {costs['pysim_us']:.2f} us (target <= {TARGET_PYSIM_US}: "
+          f"{_verdict(costs['pysim_us'] <= TARGET_PYSIM_US)}), inside the FMU {costs['fmu_us']:.2f} us "
+          f"(target <= {TARGET_FMU_US}: {_verdict(costs['fmu_us'] <= TARGET_FMU_US)}); "
+          f"per-call overhead {costs['pysim_us'] - costs['fmu_us']:.2f} us")
+    eng = results["engines"] = engine_comparison(workers)
+    print(f"sweep of {eng['points']} points: 1 process {eng['one_process_s']:.2f} s, pool of {workers} "
+          f"{eng['pool_s']:.2f} s, Dask local:{workers} {eng['dask_s']:.2f} s (+{eng['dask_start_s']:.1f} s start-up); "
+          f"Dask vs pool {100 * eng['dask_over_pool']:+.1f} % (target <= +{100 * TARGET_DASK_OVERHEAD:.0f} %: "
+          f"{_verdict(eng['dask_over_pool'] <= TARGET_DASK_OVERHEAD)}); two workers {eng['speedup']:.2f}x one "
+          f"(target >= {TARGET_TWO_WORKERS}: {_verdict(eng['speedup'] >= TARGET_TWO_WORKERS)}); "
+          f"results identical: {eng['identical']}")
+    with tempfile.TemporaryDirectory() as tmp:
+        chart = results["chart"] = chart_throughput(workers, Path(tmp))
+        print(f"chart: {chart['cells']} cells in {chart['wall_s']:.2f} s on {workers} workers = "
+              f"{chart['cells_per_s_per_core']:.1f} cells/s/core ({1e3 * chart['core_s_per_cell']:.1f} ms per cell)")
+        memory = results["memory"] = chart_memory(Path(tmp))
+    small, large = memory
+    flat = large["peak_mib"] <= 1.1 * small["peak_mib"]
+    print(f"chart peak memory: {small['cells']} cells {small['peak_mib']:.0f} MiB, {large['cells']} cells "
+          f"{large['peak_mib']:.0f} MiB (independent of cells within 10 %: {_verdict(flat)})")
+    efficiency = eng["speedup"] / workers
+    results["projection"] = projection(chart["core_s_per_cell"], efficiency)
+    print(f"projected 1000 x 1000 chart (seed run lengths, {1e3 * chart['core_s_per_cell']:.1f} ms per cell per core "
+          f"measured above; parallel efficiency {efficiency:.2f} measured on {workers} workers, assumed to hold at "
+          "every size; no scheduler limit, 16-cell chunks):")
+    for row in results["projection"]:
+        print(f"  {row['workers']:4d} workers: {row['hours']:8.2f} h")
+    results["targets"] = {"pysim_us": costs["pysim_us"] <= TARGET_PYSIM_US, "fmu_us": costs["fmu_us"] <= TARGET_FMU_US,
+                          "dask_overhead": eng["dask_over_pool"] <= TARGET_DASK_OVERHEAD,
+                          "two_workers": eng["speedup"] >= TARGET_TWO_WORKERS, "flat_memory": flat}
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(results, indent=1))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
