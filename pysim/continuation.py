@@ -367,6 +367,20 @@ def _refine_period_doubling(problem: _Problem, u: np.ndarray, period: int, max_i
     return _Corrected(u, _null_vector(jac) if np.all(np.isfinite(jac)) else np.zeros(3), ev, 0), abs(float(step[2]))
 
 
+def _merge_at(problem: _Problem, near: _Corrected, index: int) -> Event | None:
+    """The merge event of a doubled branch whose steps beyond ``near`` all land on the lower-period orbit."""
+    try:
+        at, step = _refine_period_doubling(problem, near.u, problem.period // 2)
+    except (ShootingError, np.linalg.LinAlgError):
+        return None
+    if np.linalg.norm(at.u - near.u) > 1e-3:
+        return None
+    point = problem.point(at.u, at.ev)
+    return Event("merge", point.value, abs(step) * problem.scale, point, index,
+                 f"the period-{problem.period} orbit merges into a period-{problem.period // 2} orbit (where that "
+                 f"orbit doubles its period); multipliers {_multiplier_text(point.multipliers)}")
+
+
 def _locate_count(chord: _Chord, count_a: int) -> tuple[float, float, _Corrected]:
     lo, hi = 0.0, 1.0
     while (hi - lo) > chord.xtol():
@@ -454,13 +468,20 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
         if time.perf_counter() > deadline:
             return points, events, "time limit"
         nxt = _correct(problem, current.u + ds * t, t, settings.newton_tol)
+        on_parent = False
         if nxt is not None:
             t_new = nxt.tangent if nxt.tangent @ t > 0 else -nxt.tangent
-            if t_new @ t < math.cos(math.radians(30.0)):
+            # the lower-period orbit solves P^n(x) = x too: landing on it is a jump, not a step
+            on_parent = _minimal_period(nxt.ev.points[:-1], problem.period) < problem.period
+            if t_new @ t < math.cos(math.radians(30.0)) or on_parent:
                 nxt = None  # the corrector may have jumped to another branch: take a shorter step
         if nxt is None:
             ds *= 0.5
             if ds < settings.ds_min:
+                if on_parent and problem.period % 2 == 0:
+                    merge = _merge_at(problem, current, len(points))
+                    if merge is not None:
+                        return points, events + [merge], "merged into an orbit of lower period"
                 return points, events, "corrector failed at the smallest step"
             continue
         nxt.tangent = t_new
@@ -477,8 +498,7 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
             skip_first = False
         points.append(nxt)
         q = nxt.u[2]
-        # the corrector can also land on the lower-period orbit itself (a solution of P^n(x) = x too)
-        merged = _minimal_period(nxt.ev.points[:-1], problem.period) < problem.period
+        merged = False
         for e in new_events:
             if e.kind in ("fold", "period-doubling") and _minimal_period(e.point.points, problem.period) < problem.period:
                 continue  # the multiplier +1 of the merge point, reported as the merge

@@ -364,20 +364,29 @@ def orbit_from_run(system: GearSystem, x0: float = 0.0, v0: float = 0.0, period:
                    jacobian: str = "auto") -> PeriodicOrbit:
     """Refine the periodic orbit a brute-force run from ``(x0, v0)`` lands on.
 
-    The run uses ``system.orbit`` (transient and sampled periods); without
-    ``period`` the classifier's period of the run is used.
+    The run uses ``system.orbit`` (transient and sampled periods) and Newton
+    starts from its last Poincaré point. Without ``period`` the run is
+    classified and its period used; with ``period`` and no transient
+    (``n_transient = 0``) Newton starts from ``(x0, v0)`` itself, e.g. to
+    refine an unstable orbit that a run would leave.
 
     Raises
     ------
     ShootingError
         When the run is not periodic, or Newton does not converge from its last Poincaré point.
     """
+    if period is not None:
+        _check_period(period)
+        if system.orbit.n_transient == 0:
+            return refine_orbit(system, (x0, v0), period, jacobian=jacobian)
+        from .orbit import integrate_orbit
+
+        # the sampled window ends at tau = (n_transient + n_sample) T, a whole number of periods
+        return refine_orbit(system, integrate_orbit(system, x0, v0).poincare[-1], period, jacobian=jacobian)
     from .analysis import analyse_point
 
     point = analyse_point(system, x0, v0)
-    n = period or point.motion.period
-    if not n:
+    if not point.motion.period:
         raise ShootingError(f"the run from (X, V) = ({x0:g}, {v0:g}) is labelled {point.label}, not periodic: "
-                            "give --period to refine anyway")
-    # the sampled window ends at tau = (n_transient + n_sample) T, a whole number of periods: a point of the orbit
-    return refine_orbit(system, point.orbit.poincare[-1], n, jacobian=jacobian)
+                            "give a period to refine anyway")
+    return refine_orbit(system, point.orbit.poincare[-1], point.motion.period, jacobian=jacobian)

@@ -142,3 +142,54 @@ def test_bad_range_and_parameter_are_refused():
         follow_branch(system, "Omega", orbit, (0.7, 0.7))
     with pytest.raises(ValueError, match="ds"):
         ContinuationSettings(ds=0.0)
+
+
+# ---------------------------------------------------------------- command line
+def _cli(capsys, *args):
+    """``pysim`` in this process (its own interpreter start-up would cost more than the commands)."""
+    from pysim.cli import main
+
+    code = main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_cli_orbit_refine_json(capsys):
+    code, out, err = _cli(capsys, "orbit", "--refine", "--json", "--Omega", 0.7, "--zeta", 0.0025, "--transient", 0, "--period", 1,
+                "--x0", 2.7251, "--v0", -1.1765)
+    assert code == 0, err
+    import json
+
+    record = json.loads(out)
+    assert record["period"] == 1 and record["stability"] == "stable" and record["impact"] == "III"
+    assert np.linalg.norm(np.array(record["points"][0]) - [2.7251, -1.1765]) < 1e-3
+    assert record["residuals"][-1] < 1e-13
+
+
+def test_cli_continue_writes_branch_files(tmp_path, capsys):
+    import csv
+    import json
+
+    out = tmp_path / "branches"
+    code, _, err = _cli(capsys, "continue", "--param", "Omega", "--from", 0.76, "--to", 0.77, "--period", 2, "--max-period", 2,
+                "--cloud-points", 0, "--out", out)
+    assert code == 0, err
+    rows = list(csv.DictReader(open(out / "branches.csv")))
+    doublings = [r for r in rows if r["event"] == "period-doubling"]
+    assert len(doublings) == 1 and abs(float(doublings[0]["value"]) - 0.766012) < 1e-5
+    assert {r["stability"] for r in rows} == {"stable", "unstable"}
+    data = json.loads((out / "branches.json").read_text())
+    assert data["branches"][0]["period"] == 2 and (out / "branches.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("args, option", [
+    (("continue", "--param", "Omega", "--from", 0.7, "--to", 0.7), "--from"),
+    (("continue", "--param", "zeta", "--from", -0.01, "--to", 0.01), "--from"),
+    (("continue", "--param", "mass", "--from", 0.7, "--to", 0.8), "--param"),
+    (("orbit", "--refine", "--period", 0), "--period"),
+    (("orbit", "--refine", "--Omega", 1.219), "--period"),
+])
+def test_cli_refuses_bad_input_in_one_line(args, option, capsys):
+    code, _, err = _cli(capsys, *args)
+    assert code == 2, err
+    assert len(err.strip().splitlines()) == 1 and option in err
