@@ -106,3 +106,64 @@ def test_corner_outside_the_model_refused_before_any_work(tmp_path):
     with pytest.raises(ParameterError, match="zeta"):
         run_chart(SHORT, spec, tmp_path / "c.nc", progress=False)
     assert not (tmp_path / "c.nc").exists()
+
+
+# ------------------------------------------------------------------ the command line
+import os  # noqa: E402
+import signal  # noqa: E402
+import sqlite3  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+from pysim.cli import main  # noqa: E402
+
+CHART_ARGS = ["chart", "--x", "Omega", "0.7", "1.7", "--nx", "8", "--y", "zeta", "0", "0.025", "--ny", "5",
+              "--transient", "150", "--sample", "40", "--jobs", "2"]
+
+
+def stored_points(path) -> int:
+    try:
+        with sqlite3.connect(f"file:{path}?mode=ro", uri=True) as db:
+            return db.execute("SELECT COUNT(*) FROM points").fetchone()[0]
+    except sqlite3.Error:
+        return 0
+
+
+def test_killed_client_resumed_by_the_same_command_writes_the_identical_file(tmp_path):
+    assert main([*CHART_ARGS, "--out", str(tmp_path / "whole")]) == 0
+    run = tmp_path / "killed"
+    client = subprocess.Popen([sys.executable, "-m", "pysim", *CHART_ARGS, "--out", str(run)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while stored_points(run / "points.sqlite") < 10 and client.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(client.pid, signal.SIGKILL)  # the client and its workers, no clean-up
+    client.wait()
+    kept = stored_points(run / "points.sqlite")
+    assert 10 <= kept < 40, f"the kill came too late or too early to test a resume ({kept} of 40 points)"
+    assert main([*CHART_ARGS, "--out", str(run)]) == 0
+    assert (run / "chart.nc").read_bytes() == (tmp_path / "whole" / "chart.nc").read_bytes()
+
+
+def test_rerun_with_other_settings_refused_in_one_line_naming_the_option(tmp_path, capsys):
+    assert main([*CHART_ARGS, "--out", str(tmp_path)]) == 0
+    before = (tmp_path / "chart.nc").read_bytes()
+    capsys.readouterr()
+    assert main([*CHART_ARGS, "--Fm", "0.12", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--out" in err and "Fm: stored 0.1, now 0.12" in err
+    assert (tmp_path / "chart.nc").read_bytes() == before
+    assert main([*CHART_ARGS, "--Fm", "0.12", "--out", str(tmp_path), "--restart"]) == 0
+
+
+@pytest.mark.parametrize("extra, named", [
+    (["--cluster", "local:0"], "--cluster"),
+    (["--cluster", "local:2", "--scheduler", "tcp://127.0.0.1:1"], "--scheduler and --cluster"),
+    (["--nx", "1"], "--x"),
+])
+def test_bad_engine_or_grid_options_exit_2_before_any_work(tmp_path, capsys, extra, named):
+    assert main([*CHART_ARGS, *extra, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert named in err and err.count("\n") == 1
+    assert not (tmp_path / "chart.nc").exists()
