@@ -37,7 +37,7 @@ import psutil
 from .chart import Axis, ChartSpec, run_chart
 from .engines import ProcessEngine, SerialEngine, default_jobs, make_engine, use_engine
 from .orbit import OrbitSettings
-from .session import DEFAULT_FMU, get_session
+from .session import fmu_file, get_session
 from .seed import OMEGA_RANGE, TABLE2_ZETA, ZETA_RANGE
 from .sweep import run_sweep, sweep_values
 from .system import GearSystem
@@ -58,9 +58,9 @@ PROJECTED_CELLS = 1000 * 1000
 PROJECTED_WORKERS = (1, 2, 64, 512)
 
 
-def batch_symbols(fmu: Path = DEFAULT_FMU) -> list[str]:
+def batch_symbols(fmu: Path | None = None) -> list[str]:
     """Exported functions of the FMU's binary that are not FMI 2 functions (a batch entry point)."""
-    with zipfile.ZipFile(fmu) as z, tempfile.TemporaryDirectory() as tmp:
+    with zipfile.ZipFile(fmu_file(fmu)) as z, tempfile.TemporaryDirectory() as tmp:
         name = next(n for n in z.namelist() if n.startswith("binaries/linux64/") and n.endswith(".so"))
         path = z.extract(name, tmp)
         out = subprocess.run(["nm", "-D", "--defined-only", path], capture_output=True, text=True, check=True).stdout

@@ -25,7 +25,7 @@ from typing import Any
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed
 
 from .engines import CHUNKS_IN_FLIGHT_PER_WORKER, EngineError, IndexedArgs, chunk_size, chunked, run_chunk
-from .session import DEFAULT_FMU
+from .session import fmu_file
 
 #: How long to wait for an existing scheduler to answer.
 CONNECT_TIMEOUT = "20s"
@@ -80,7 +80,7 @@ class DaskEngine:
                  fmu_path: Path | None = None, connect_timeout: str = CONNECT_TIMEOUT) -> None:
         if (scheduler is None) == (local_workers is None):
             raise EngineError("a Dask engine needs exactly one of a scheduler address or a local worker count")
-        fmu_path = Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+        fmu_path = fmu_file(fmu_path)
         if not fmu_path.is_file():
             raise FileNotFoundError(f"FMU not found at {fmu_path}; build it with `make fmu`")
         self._cluster = None

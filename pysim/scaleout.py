@@ -15,12 +15,11 @@ from __future__ import annotations
 import argparse
 import contextlib
 import hashlib
-import os
 from collections.abc import Iterator
 from pathlib import Path
 
 from .engines import EngineError, make_engine, parse_cluster, use_engine
-from .session import DEFAULT_FMU
+from .session import fmu_file
 from .store import STORE_NAME, PointStore, SettingsMismatch, use_store
 
 #: Options that change where or how fast a run goes, not what it computes.
@@ -54,8 +53,7 @@ def check_engine_options(args: argparse.Namespace) -> None:
 
 def fmu_digest(fmu_path: Path | None = None) -> str:
     """SHA-256 of the FMU's bytes: a rebuilt FMU is another setting."""
-    path = Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:16]
+    return hashlib.sha256(fmu_file(fmu_path).read_bytes()).hexdigest()[:16]
 
 
 def code_digest() -> str:
