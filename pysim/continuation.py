@@ -53,6 +53,7 @@ from .shooting import (
     orbit_at,
     refine_orbit,
     sorted_multipliers,
+    stability_of,
     evaluate_map,
     resolve_jacobian,
     stroboscopic_map,
@@ -69,6 +70,9 @@ EVENT_KINDS = ("period-doubling", "fold", "neimark-sacker", "grazing", "merge")
 PARAM_FD_STEP = 1e-7
 #: Branches whose largest multiplier exceeds this are no longer resolved by the map.
 MAX_MULTIPLIER = 1e9
+#: Branches whose Poincaré X exceeds this (20 half-backlashes) are stopped: towards a resonance of the
+#: stiffness alone the amplitude grows without bound.
+MAX_AMPLITUDE = 20.0
 
 
 class ContinuationError(RuntimeError):
@@ -97,7 +101,7 @@ class ContinuationSettings:
     ds: float = 0.005
     ds_min: float = 1e-6
     ds_max: float = 0.02
-    max_steps: int = 2000
+    max_steps: int = 800
     newton_tol: float = 1e-10
     max_period: int = 32
     max_branches: int = 24
@@ -139,11 +143,11 @@ class BranchPoint:
 
     @property
     def stable(self) -> bool:
-        return bool(np.abs(self.multipliers).max() < 1.0)
+        return stability_of(self.multipliers) == "stable"
 
     @property
     def stability(self) -> str:
-        return "stable" if self.stable else "unstable"
+        return stability_of(self.multipliers)
 
     @property
     def impact(self) -> str:
@@ -508,6 +512,8 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
             return points, events, "merged into an orbit of lower period"
         if not (lo <= q <= hi):
             return points, events, "left the parameter range"
+        if np.abs(nxt.ev.points[:, 0]).max() > MAX_AMPLITUDE:
+            return points, events, f"|X| beyond {MAX_AMPLITUDE:g} (the branch runs off to large amplitudes)"
         if np.abs(nxt.ev.monodromy).max() > MAX_MULTIPLIER:
             return points, events, f"multipliers beyond {MAX_MULTIPLIER:.0e} (not resolved)"
         if len(points) > 10 and np.linalg.norm(nxt.u - start.u) < 0.5 * ds:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .branchstudy import boundary_cell
+from .branchstudy import report_lines as continuation_lines
 from .seed import STUDY_POINTS, TABLE2, TABLE2_BOUNDARIES, TABLE3, TABLE3_BOUNDARIES, TABLE4, SeedRow
 from .studydata import ImpactSummary, Reading, StudyData, SweepStudy
 from .sweep import SweepRow
@@ -83,18 +85,21 @@ def _table(seed_rows, rows: list[SweepRow], symbol: str) -> list[str]:
     return lines
 
 
-def _boundaries(seed_bounds, sweep: SweepStudy, symbol: str) -> list[str]:
+def _boundaries(seed_bounds, sweep: SweepStudy, symbol: str, continuation=None) -> list[str]:
     found = sweep.boundaries
+    extra = continuation is not None  # the continuation's bifurcation beside each bisection boundary
     lines = [f"| seed boundary | nearest computed boundary (bisection to {sweep.tolerance:.0e}) | labels across it |"
-             " distance |", "|---|---|---|---|"]
+             " distance |" + (" continuation: nearest bifurcation of the orbit on the periodic side |" if extra else ""),
+             "|---|---|---|---|" + ("---|" if extra else "")]
     for sb in seed_bounds:
         if not found:
-            lines.append(f"| {symbol} = {sb:g} | none found | | |")
+            lines.append(f"| {symbol} = {sb:g} | none found | | |" + (" |" if extra else ""))
             continue
         best = min(found, key=lambda b: abs(b.at - sb))
         third = f" (third label {best.third.label} at {best.third.value:.5g})" if best.third else ""
         lines.append(f"| {symbol} = {sb:g} | {best.at:.5f} | {best.from_label} → {best.to_label}{third} | "
-                     f"{abs(best.at - sb):.4f} |")
+                     f"{abs(best.at - sb):.4f} |" + (f" {boundary_cell(continuation, sweep.param, best.at)} |"
+                                                     if extra else ""))
     return lines
 
 
@@ -244,7 +249,7 @@ def build_report(data: StudyData) -> str:
         "",
         "Seed boundaries against the computed ones:",
         "",
-        *_boundaries(TABLE2_BOUNDARIES, data.omega, "Omega"),
+        *_boundaries(TABLE2_BOUNDARIES, data.omega, "Omega", data.continuation),
         "",
         "Computed intervals (runs of at least 3 grid points with one label; shorter runs form 'mixed' stretches):",
         "",
@@ -254,13 +259,17 @@ def build_report(data: StudyData) -> str:
         "",
         *_table(TABLE3, data.zeta.rows, "zeta"),
         "",
-        *_boundaries(TABLE3_BOUNDARIES, data.zeta, "zeta"),
+        *_boundaries(TABLE3_BOUNDARIES, data.zeta, "zeta", data.continuation),
         "",
         *_segments(data.zeta, "zeta"),
         "",
         "## Table 4: impact states (Omega = 0.7, zeta = 0.02)",
         "",
         *_impact(data.impact),
+        "",
+        "## Continuation: the bifurcation at each computed boundary, the orbits at the study points",
+        "",
+        *continuation_lines(data.continuation),
         "",
         "## Points the seed singles out",
         "",

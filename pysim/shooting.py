@@ -190,6 +190,18 @@ def sorted_multipliers(monodromy: np.ndarray) -> np.ndarray:
     return values[np.argsort(-np.abs(values), kind="stable")]
 
 
+#: Multipliers this close to the unit circle are neutral (zeta = 0 conserves area: |mu| = 1 there).
+NEUTRAL_TOL = 1e-9
+
+
+def stability_of(multipliers: np.ndarray) -> str:
+    """``"stable"`` (all ``|mu| < 1``), ``"unstable"`` (one ``|mu| > 1``) or ``"neutral"`` (the largest on the circle)."""
+    largest = float(np.abs(multipliers).max())
+    if abs(largest - 1.0) <= NEUTRAL_TOL:
+        return "neutral"
+    return "stable" if largest < 1.0 else "unstable"
+
+
 @dataclass(frozen=True)
 class PeriodicOrbit:
     """A period-``n`` orbit of the stroboscopic map, refined by Newton shooting.
@@ -237,11 +249,13 @@ class PeriodicOrbit:
 
     @property
     def stable(self) -> bool:
-        return bool(np.abs(self.multipliers).max() < 1.0)
+        """Asymptotically stable: every multiplier inside the unit circle (beyond round-off)."""
+        return stability_of(self.multipliers) == "stable"
 
     @property
     def stability(self) -> str:
-        return "stable" if self.stable else "unstable"
+        """``"stable"``, ``"unstable"`` or ``"neutral"`` (see :func:`stability_of`)."""
+        return stability_of(self.multipliers)
 
     @property
     def impact(self) -> str:

@@ -18,6 +18,7 @@ import numpy as np
 
 from . import plots
 from .analysis import analyse_point
+from .branchstudy import study_continuation
 from .impactmap import ImpactMap, impact_map
 from .orbit import Orbit, OrbitSettings, integrate_orbit
 from .parallel import default_jobs, imap_points
@@ -242,6 +243,10 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     points = timed("study points", True, lambda: [p for _, p in sorted(imap_points(
         _study_point, [(cfg.system(SEED_SYSTEM.params), p, v) for p, v, _, _ in STUDY_POINTS], jobs=jobs,
         desc="study points"), key=lambda item: item[0])])
+    continuation = timed("continuation (boundaries, orbits at the study points)", False, study_continuation,
+                         [(cfg.system(GearParams(zeta=TABLE2_ZETA)), omega),
+                          (cfg.system(GearParams(Omega=TABLE3_OMEGA)), zeta)],
+                         [(cfg.system(SEED_SYSTEM.params), p, v) for p, v, _, _ in STUDY_POINTS], jobs)
     alt = timed("alternative readings", False, _reading_sweeps, cfg, jobs)
     closest = timed("closest reading at full resolution", False, _closest_reading, cfg, alt, out, jobs)
 
@@ -264,7 +269,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     data = StudyData(config=cfg, quick=quick, jobs=jobs, omega=omega, zeta=zeta,
                      impact=_impact_summary(imap, cfg.impact_shape), points=[p for p, _ in points], readings=alt,
                      closest=closest, seed_tables={"table2": list(TABLE2), "table3": list(TABLE3)},
-                     timings=timings, wall_time=time.perf_counter() - t_start)
+                     timings=timings, wall_time=time.perf_counter() - t_start, continuation=continuation)
     data.to_json(out / "study.json")
     write_report(data, out / "REPORT.md")
     print(f"wrote {out / 'REPORT.md'}; total wall time {data.wall_time:.1f} s")

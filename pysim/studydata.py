@@ -13,6 +13,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .analysis import PointRecord
+from .branchstudy import ContinuationStudy
 from .impactmap import IMPACT_ORBIT, Attractor
 from .orbit import OrbitSettings
 from .params import GearParams
@@ -168,6 +169,7 @@ class StudyData:
     seed_tables: dict[str, list[SeedRow]]
     timings: list[Phase]
     wall_time: float
+    continuation: ContinuationStudy | None = None
 
     @property
     def study_time(self) -> float:

@@ -177,7 +177,8 @@ def test_cli_continue_writes_branch_files(tmp_path, capsys):
     rows = list(csv.DictReader(open(out / "branches.csv")))
     doublings = [r for r in rows if r["event"] == "period-doubling"]
     assert len(doublings) == 1 and abs(float(doublings[0]["value"]) - 0.766012) < 1e-5
-    assert {r["stability"] for r in rows} == {"stable", "unstable"}
+    assert {r["stability"] for r in rows if not r["event"]} == {"stable", "unstable"}
+    assert doublings[0]["stability"] == "neutral"  # a multiplier on the unit circle
     data = json.loads((out / "branches.json").read_text())
     assert data["branches"][0]["period"] == 2 and (out / "branches.png").stat().st_size > 0
 
