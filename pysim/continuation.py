@@ -477,7 +477,8 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
             t_new = nxt.tangent if nxt.tangent @ t > 0 else -nxt.tangent
             # the lower-period orbit solves P^n(x) = x too: landing on it is a jump, not a step
             on_parent = _minimal_period(nxt.ev.points[:-1], problem.period) < problem.period
-            if t_new @ t < math.cos(math.radians(30.0)) or on_parent:
+            jumped = np.linalg.norm(nxt.u - current.u) > 2.0 * ds
+            if t_new @ t < math.cos(math.radians(30.0)) or on_parent or jumped:
                 nxt = None  # the corrector may have jumped to another branch: take a shorter step
         if nxt is None:
             ds *= 0.5
