@@ -128,6 +128,25 @@ def chart_throughput(workers: int, tmp: Path) -> dict:
             "core_s_per_cell": wall * workers / cells}
 
 
+def client_rate(tmp: Path, cells: int = 4000) -> float:
+    """Cells per second the client can take in: one store commit and one chart-file write per cell."""
+    from .chart import CellRecord, _ChartFile
+    from .store import PointStore, point_key
+
+    spec = ChartSpec(Axis("Omega", *OMEGA_RANGE, 100), Axis("zeta", *ZETA_RANGE, cells // 100))
+    record = CellRecord(0, 1, -0.01, np.nan, 2, -1.2, 1.5, 2, 0.3, -0.1)
+    store = PointStore(tmp / "rate.sqlite", {"bench": "client rate"})
+    file = _ChartFile(tmp / "rate.nc", GearSystem(), spec)
+    t0 = time.perf_counter()
+    for k in range(cells):
+        store.put(point_key(client_rate, (k,)), record)
+        file.write(*divmod(k, 100), [record])
+    wall = time.perf_counter() - t0
+    file.close(True)
+    store.close()
+    return cells / wall
+
+
 def _tree_rss(process: psutil.Process) -> int:
     total = 0
     for p in [process, *process.children(recursive=True)]:
@@ -156,12 +175,20 @@ def chart_memory(tmp: Path) -> list[dict]:
     return out
 
 
-def projection(core_s_per_cell: float, efficiency: float) -> list[dict]:
-    """Wall time of a 1000 x 1000 chart from the measured cost per cell."""
+def projection(one_core_s_per_cell: float, efficiency: float, client_cells_per_s: float) -> list[dict]:
+    """Wall time of a 1000 x 1000 chart.
+
+    The workers need ``cells * cost / (workers * efficiency)`` (efficiency 1 on
+    one worker); the client, which writes every cell, needs ``cells / rate``;
+    the run takes the longer of the two.
+    """
     rows = []
+    client_h = PROJECTED_CELLS / client_cells_per_s / 3600
     for workers in PROJECTED_WORKERS:
         eff = 1.0 if workers == 1 else efficiency
-        rows.append({"workers": workers, "hours": PROJECTED_CELLS * core_s_per_cell / (workers * eff) / 3600})
+        compute_h = PROJECTED_CELLS * one_core_s_per_cell / (workers * eff) / 3600
+        rows.append({"workers": workers, "compute_hours": compute_h, "client_hours": client_h,
+                     "hours": max(compute_h, client_h), "limit": "workers" if compute_h >= client_h else "client"})
     return rows
 
 
@@ -194,18 +221,25 @@ def main(argv: list[str] | None = None) -> int:
         chart = results["chart"] = chart_throughput(workers, Path(tmp))
         print(f"chart: {chart['cells']} cells in {chart['wall_s']:.2f} s on {workers} workers = "
               f"{chart['cells_per_s_per_core']:.1f} cells/s/core ({1e3 * chart['core_s_per_cell']:.1f} ms per cell)")
+        rate = results["client_cells_per_s"] = client_rate(Path(tmp))
+        print(f"client: {rate:.0f} cells/s taken in (store commit + chart-file write per cell)")
         memory = results["memory"] = chart_memory(Path(tmp))
     small, large = memory
     flat = large["peak_mib"] <= 1.1 * small["peak_mib"]
     print(f"chart peak memory: {small['cells']} cells {small['peak_mib']:.0f} MiB, {large['cells']} cells "
           f"{large['peak_mib']:.0f} MiB (independent of cells within 10 %: {_verdict(flat)})")
     efficiency = eng["speedup"] / workers
-    results["projection"] = projection(chart["core_s_per_cell"], efficiency)
-    print(f"projected 1000 x 1000 chart (seed run lengths, {1e3 * chart['core_s_per_cell']:.1f} ms per cell per core "
-          f"measured above; parallel efficiency {efficiency:.2f} measured on {workers} workers, assumed to hold at "
-          "every size; no scheduler limit, 16-cell chunks):")
+    # the chart ran on `workers` processes: its cost per cell on one core is the core time times the efficiency
+    one_core = chart["core_s_per_cell"] * efficiency
+    results["projection"] = projection(one_core, efficiency, rate)
+    print(f"projected 1000 x 1000 chart, zero start, seed run lengths (1000 + 512 periods), no probe. Assumed: "
+          f"{1e3 * one_core:.1f} ms per cell on one core (the chart above times the efficiency), the parallel "
+          f"efficiency {efficiency:.2f} measured on {workers} workers holds on every cluster size, the cells cost "
+          "what the seed's plane costs on average, the scheduler keeps up (16-cell chunks), the client's "
+          "measured intake bounds the rate:")
     for row in results["projection"]:
-        print(f"  {row['workers']:4d} workers: {row['hours']:8.2f} h")
+        print(f"  {row['workers']:4d} workers: {row['hours']:8.3f} h (workers {row['compute_hours']:.3f} h, "
+              f"client {row['client_hours']:.3f} h; limited by the {row['limit']})")
     results["targets"] = {"pysim_us": costs["pysim_us"] <= TARGET_PYSIM_US, "fmu_us": costs["fmu_us"] <= TARGET_FMU_US,
                           "dask_overhead": eng["dask_over_pool"] <= TARGET_DASK_OVERHEAD,
                           "two_workers": eng["speedup"] >= TARGET_TWO_WORKERS, "flat_memory": flat}

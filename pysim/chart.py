@@ -10,9 +10,10 @@ The chart is a NetCDF-4 file that xarray reads directly
 (``xarray.open_dataset``): dimensions and coordinates named after the two
 parameters (``y`` first), and per cell the motion type and period, the
 largest Lyapunov exponent, the 0-1 test's K, the impact type, the extremes of
-X and the sensitivity flag. Cells are written as they arrive (the file is
-synced every :data:`SYNC_SECONDS`), never held all in memory; cells not yet
-computed hold the variables' fill values. Categorical variables are integer
+X and the sensitivity flag. The file is written as cells arrive, a row as
+soon as it is complete (and synced every :data:`SYNC_SECONDS`), so only the
+few rows in progress are held in memory; cells not yet computed hold the
+variables' fill values. Categorical variables are integer
 codes described by CF ``flag_values`` / ``flag_meanings`` attributes.
 """
 
@@ -192,12 +193,20 @@ def chart_settings(system: GearSystem, spec: ChartSpec) -> dict:
 
 
 class _ChartFile:
-    """The NetCDF file, created with every cell at its fill value and filled as cells arrive."""
+    """The NetCDF file, created with every cell at its fill value and filled row by row.
+
+    Cells arrive in any order; a row is written (one slice per variable) as
+    soon as all its cells are in, because a netCDF call per cell would cost
+    more than the client can afford. Rows still open when the run stops are
+    written with fill values in their missing cells.
+    """
 
     def __init__(self, path: Path, system: GearSystem, spec: ChartSpec) -> None:
         import netCDF4
 
         path.parent.mkdir(parents=True, exist_ok=True)
+        # a new file, not the old one overwritten: worker processes of a killed run may still hold its HDF5 lock
+        path.unlink(missing_ok=True)
         self.nx = spec.x.n
         self.ds = netCDF4.Dataset(path, "w", format="NETCDF4")
         ds = self.ds
@@ -215,19 +224,33 @@ class _ChartFile:
         ds.start = spec.start
         ds.settings = json.dumps(chart_settings(system, spec), sort_keys=True)
         ds.complete = 0
+        self.open_rows: dict[int, tuple[dict[str, np.ndarray], list[int]]] = {}
         self.last_sync = time.monotonic()
 
     def write(self, j: int, i: int, records: list[CellRecord]) -> None:
         """Cells ``(j, i), (j, i + 1), ...`` of row ``j``."""
-        columns = list(zip(*records))
-        for name, values in zip(CellRecord._fields, columns):
-            if name in self.vars:
-                self.vars[name][j, i:i + len(records)] = np.array(values)
+        if j not in self.open_rows:
+            self.open_rows[j] = ({name: np.full(self.nx, fill, dtype=kind) for name, (kind, fill, _) in
+                                  VARIABLES.items()}, [0])
+        row, filled = self.open_rows[j]
+        for name, values in zip(CellRecord._fields, zip(*records)):
+            if name in row:
+                row[name][i:i + len(records)] = values
+        filled[0] += len(records)
+        if filled[0] == self.nx:
+            self._write_row(j)
         if time.monotonic() - self.last_sync > SYNC_SECONDS:
             self.ds.sync()
             self.last_sync = time.monotonic()
 
+    def _write_row(self, j: int) -> None:
+        row, _ = self.open_rows.pop(j)
+        for name, values in row.items():
+            self.vars[name][j, :] = values
+
     def close(self, complete: bool) -> None:
+        for j in sorted(self.open_rows):
+            self._write_row(j)
         self.ds.complete = int(complete)
         self.ds.close()
 

@@ -7,8 +7,8 @@ initial conditions and run lengths, all written with ``repr``, which
 round-trips floats exactly). Rerunning the same command finds the finished
 points there and computes only the rest; because the stored results are the
 very objects the first run produced, the final outputs are identical to those
-of an uninterrupted run. Each point is committed on its own, so a killed
-client loses at most the point being written.
+of an uninterrupted run. Points are committed at least every
+:data:`COMMIT_SECONDS`, so a killed client loses at most that much work.
 
 A store opened with settings different from those it holds is refused
 (:class:`SettingsMismatch`): results of two different runs are never mixed.
@@ -24,12 +24,17 @@ import hashlib
 import json
 import pickle
 import sqlite3
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
 #: Name of the store file inside a command's output folder.
 STORE_NAME = "points.sqlite"
+#: Points are committed in groups at most this many seconds apart: a commit per
+#: point would cap a client at a few thousand points per second, and a killed
+#: client loses at most this much work (which a rerun recomputes).
+COMMIT_SECONDS = 0.25
 
 _MISSING = object()
 
@@ -85,6 +90,7 @@ class PointStore:
         self._db.execute("PRAGMA synchronous=NORMAL")
         self._db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT)")
         self._db.execute("CREATE TABLE IF NOT EXISTS points (key TEXT PRIMARY KEY, value BLOB)")
+        self._last_commit = time.monotonic()
         wanted = _canonical(settings)
         row = self._db.execute("SELECT value FROM meta WHERE name = 'settings'").fetchone()
         if row is None:
@@ -105,15 +111,22 @@ class PointStore:
         return (False, None) if value is _MISSING else (True, value)
 
     def put(self, key: str, value: Any) -> None:
-        """Store one finished point (committed at once)."""
+        """Store one finished point; committed with the others of the last :data:`COMMIT_SECONDS`."""
         self._db.execute("INSERT OR REPLACE INTO points VALUES (?, ?)",
                          (key, pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL)))
+        if time.monotonic() - self._last_commit >= COMMIT_SECONDS:
+            self.commit()
+
+    def commit(self) -> None:
+        """Make every stored point durable now."""
         self._db.commit()
+        self._last_commit = time.monotonic()
 
     def __len__(self) -> int:
         return self._db.execute("SELECT COUNT(*) FROM points").fetchone()[0]
 
     def close(self) -> None:
+        self.commit()
         self._db.close()
 
 

@@ -131,18 +131,19 @@ def stored_points(path) -> int:
 
 
 def test_killed_client_resumed_by_the_same_command_writes_the_identical_file(tmp_path):
-    assert main([*CHART_ARGS, "--out", str(tmp_path / "whole")]) == 0
+    args = [*CHART_ARGS, "--ny", "10", "--transient", "300"]  # 80 cells, enough to be killed mid-run
+    assert main([*args, "--out", str(tmp_path / "whole")]) == 0
     run = tmp_path / "killed"
-    client = subprocess.Popen([sys.executable, "-m", "pysim", *CHART_ARGS, "--out", str(run)],
+    client = subprocess.Popen([sys.executable, "-m", "pysim", *args, "--out", str(run)],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.monotonic() + 60
-    while stored_points(run / "points.sqlite") < 10 and client.poll() is None and time.monotonic() < deadline:
+    while stored_points(run / "points.sqlite") < 5 and client.poll() is None and time.monotonic() < deadline:
         time.sleep(0.05)
     os.killpg(client.pid, signal.SIGKILL)  # the client and its workers, no clean-up
     client.wait()
     kept = stored_points(run / "points.sqlite")
-    assert 10 <= kept < 40, f"the kill came too late or too early to test a resume ({kept} of 40 points)"
-    assert main([*CHART_ARGS, "--out", str(run)]) == 0
+    assert 5 <= kept < 80, f"the kill came too late or too early to test a resume ({kept} of 80 points)"
+    assert main([*args, "--out", str(run)]) == 0
     assert (run / "chart.nc").read_bytes() == (tmp_path / "whole" / "chart.nc").read_bytes()
 
 
