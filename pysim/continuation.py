@@ -452,6 +452,15 @@ def _events_between(problem: _Problem, a: _Corrected, b: _Corrected, index: int,
 
 
 # ------------------------------------------------------------------ one branch
+def _at_parameter_limit(problem: _Problem, q: float, direction: float) -> bool:
+    """Whether a small step from ``q`` along ``direction`` leaves the parameter's allowed range (e.g. zeta < 0)."""
+    try:
+        problem.system_at(q + math.copysign(1e-6, direction))
+    except ParameterError:
+        return True
+    return False
+
+
 def _minimal_period(points: np.ndarray, period: int) -> int:
     size = max(1.0, float(np.ptp(points[:, 0])))
     closed = np.vstack((points, points[:1]))
@@ -487,6 +496,8 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
                     merge = _merge_at(problem, current, len(points))
                     if merge is not None:
                         return points, events + [merge], "merged into an orbit of lower period"
+                if _at_parameter_limit(problem, current.u[2], t[2]):
+                    return points, events, f"reached the edge of the allowed values of {problem.param}"
                 return points, events, "corrector failed at the smallest step"
             continue
         nxt.tangent = t_new
