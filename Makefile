@@ -31,8 +31,8 @@ $(STAMP): requirements.txt pyproject.toml | apt
 	$(PY) -m pip install -q --no-deps -e .
 	touch $@
 
+# the regression subset is computed once, by tests/test_regression.py (the golden comparison included)
 test: setup $(TEST_PREREQUISITES)
-	$(PY) -m pysim regression
 	$(PY) -m pytest -q tests
 
 reproduce: setup
