@@ -45,6 +45,7 @@ from scipy.optimize import brentq
 
 from .impact import impact_type
 from .params import MODEL_PARAMETERS, ParameterError
+from .session import FmuError
 from .shooting import (
     MAX_PERIOD,
     MapEvaluation,
@@ -268,8 +269,10 @@ def _correct(problem: _Problem, u_pred: np.ndarray, normal: np.ndarray, tol: flo
     """Newton on ``F(u) = 0``, ``normal . (u - u_pred) = 0``; None when it does not converge."""
     try:
         return _newton(problem, u_pred, normal, tol, max_iter)
-    except ParameterError:
-        return None  # the step left the parameter's allowed range
+    except (ParameterError, FmuError, np.linalg.LinAlgError):
+        # the step left the parameter's allowed range, the FMU refused the run, or the branch Jacobian is
+        # singular there: a failed correction, retried with a shorter step
+        return None
 
 
 def _newton(problem: _Problem, u_pred: np.ndarray, normal: np.ndarray, tol: float, max_iter: int
