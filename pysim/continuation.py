@@ -521,6 +521,8 @@ def _half_branch(problem: _Problem, start: _Corrected, tangent: np.ndarray, boun
         for e in new_events:
             if e.kind in ("fold", "period-doubling") and _minimal_period(e.point.points, problem.period) < problem.period:
                 continue  # the multiplier +1 of the merge point, reported as the merge
+            if not (lo <= e.value / problem.scale <= hi):
+                continue  # beyond the requested range (the last step may overshoot it)
             events.append(e)
             merged = merged or e.kind == "merge"
         if merged:
