@@ -215,12 +215,6 @@ def _run_reproduce(jobs: int | None, quick: bool, timeout: float) -> dict:
     return result
 
 
-def reproduce_available() -> bool:
-    proc = subprocess.run([sys.executable, "-m", "pysim", "reproduce", "--help"],
-                          capture_output=True, text=True)
-    return proc.returncode == 0
-
-
 # ------------------------------------------------------------ parallel sweep
 def _sweep_point(om: float) -> float:
     points = run_exact(GearParams(Omega=float(om)), SWEEP_PERIODS)
@@ -276,8 +270,6 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
     study: dict = {}
     if reproduce == "skip":
         study["status"] = "skipped (--reproduce skip)"
-    elif not reproduce_available():
-        study["status"] = "skipped: `python -m pysim reproduce` does not exist yet"
     else:
         print(f"running the seed study ({reproduce}) ...", flush=True)
         study = _run_reproduce(None, reproduce == "quick", reproduce_timeout)

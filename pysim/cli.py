@@ -112,6 +112,14 @@ def _jobs_option(p: argparse.ArgumentParser) -> None:
                    help="worker processes (default and upper limit: the local cores, and the number of points)")
 
 
+def _many_points_options(p: argparse.ArgumentParser, default_out: str) -> None:
+    """Where a multi-point job runs and where its files go."""
+    _jobs_option(p)
+    add_engine_options(p)
+    p.add_argument("--out", help=f"output folder (default {default_out})")
+    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
+
+
 # ---------------------------------------------------------------- validation (before any computation)
 def _params(args) -> GearParams:
     try:
@@ -404,10 +412,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="zero initial conditions per point (seed) or continuation")
     p.add_argument("--direction", choices=DIRECTIONS, default=DEFAULT_DIRECTION)
     p.add_argument("--probe", action="store_true", help="flag sensitivity to initial conditions per point")
-    _jobs_option(p)
-    add_engine_options(p)
-    p.add_argument("--out", help="output folder (default results/sweep_<param>)")
-    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
+    _many_points_options(p, "results/sweep_<param>")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("impact-map", help="impact states over a grid of initial conditions")
@@ -417,10 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--nv", type=_positive_int, default=IMPACT_WINDOW.shape[1])
     p.add_argument("--x-range", type=_finite, nargs=2, default=IMPACT_WINDOW.x_range, metavar=("LO", "HI"))
     p.add_argument("--v-range", type=_finite, nargs=2, default=IMPACT_WINDOW.v_range, metavar=("LO", "HI"))
-    _jobs_option(p)
-    add_engine_options(p)
-    p.add_argument("--out", help="output folder (default results/impact_map)")
-    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
+    _many_points_options(p, "results/impact_map")
     p.set_defaults(func=cmd_impact_map)
 
     p = sub.add_parser("plot", help="figures: bifurcation (from a sweep file) or orbit (phase, Poincaré, FFT, time)")

@@ -273,6 +273,12 @@ def load_golden(golden_dir: Path) -> dict | None:
         return json.load(f)
 
 
+def _print_list(header: str, lines: list[str]) -> None:
+    print(header)
+    for line in lines:
+        print(f"  {line}")
+
+
 def run_regression(update: bool, golden_dir: Path, jobs: int | None = None) -> int:
     """Recompute the subset and compare with (or, with ``update``, rewrite) the golden file.
 
@@ -301,9 +307,7 @@ def run_regression(update: bool, golden_dir: Path, jobs: int | None = None) -> i
         if changes is None:
             print(f"created {path}: {summary}")
         elif changes:
-            print(f"updated {path}; {len(changes)} change(s):")
-            for line in changes:
-                print(f"  {line}")
+            _print_list(f"updated {path}; {len(changes)} change(s):", changes)
         else:
             print(f"rewrote {path}: no change beyond the tolerances ({summary})")
         return 0
@@ -316,9 +320,7 @@ def run_regression(update: bool, golden_dir: Path, jobs: int | None = None) -> i
     for line in notes:
         print(f"note: {line}")
     if diffs:
-        print(f"REGRESSION: {len(diffs)} difference(s) from {path} (golden vs now):")
-        for line in diffs:
-            print(f"  {line}")
+        _print_list(f"REGRESSION: {len(diffs)} difference(s) from {path} (golden vs now):", diffs)
         print("if the change is intended, accept it with `python -m pysim regression --update`")
         return 1
     print(f"regression OK: {summary} match {path}")
