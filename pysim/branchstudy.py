@@ -126,13 +126,18 @@ def run_continuation(system: GearSystem, param: str, bounds: tuple[float, float]
         log(f"branch P{branch.period} ({branch.origin}): {len(branch.points)} points, {branch.wall_time:.1f} s, "
             f"{n_graze} grazings; {kinds or 'no bifurcation'}; end: {branch.end}")
 
-    branches = continue_orbits(system, param, starts, bounds, settings, time_limit=time_limit, progress=done)
+    unfinished: list[str] = []
+    branches = continue_orbits(system, param, starts, bounds, settings, time_limit=time_limit, progress=done,
+                               unfinished=unfinished)
+    if unfinished:
+        log(f"{len(unfinished)} branches still queued at the limit of {settings.max_branches} branches "
+            f"(--max-branches), e.g. {unfinished[0]}")
     wall = time.perf_counter() - t0
     files = {}
     if out is not None:
         meta = {"param": param, "bounds": list(bounds), "base": system.params.as_dict(),
                 "solver": asdict(system.solver), "settings": asdict(settings), "wall_time": wall,
-                "starts": [o.to_dict() for o in starts]}
+                "starts": [o.to_dict() for o in starts], "not_followed": unfinished}
         csv_path, json_path = write_branches(branches, out, meta)
         cloud = light_cloud(system, param, bounds, cloud_points, jobs) if cloud_points else None
         figure = branch_diagram(branches, param, Path(out) / "branches.png",

@@ -694,7 +694,7 @@ def _on_branch(system: GearSystem, branch: Branch, orbit: PeriodicOrbit) -> bool
 
 def continue_orbits(system: GearSystem, param: str, orbits: list[PeriodicOrbit], bounds: tuple[float, float],
                     settings: ContinuationSettings = ContinuationSettings(), time_limit: float = 600.0,
-                    progress=None) -> list[Branch]:
+                    progress=None, unfinished: list[str] | None = None) -> list[Branch]:
     """Follow the branches through ``orbits`` and, at every period doubling, the doubled branch (cascades).
 
     Parameters
@@ -707,6 +707,8 @@ def continue_orbits(system: GearSystem, param: str, orbits: list[PeriodicOrbit],
         Seconds for the whole run; branches still open then stop with end "time limit".
     progress : callable, optional
         Called with each finished branch.
+    unfinished : list, optional
+        Receives the origins of the branches still queued when ``settings.max_branches`` stopped the run.
 
     Returns
     -------
@@ -744,6 +746,8 @@ def continue_orbits(system: GearSystem, param: str, orbits: list[PeriodicOrbit],
             doubled, start_tangent = doubled_orbit_start(system, param, event)
             queue.append((doubled, start_tangent, f"period doubling of the period-{branch.period} branch at "
                                                   f"{param} = {event.value:.10g}", event, branch.period))
+    if unfinished is not None:
+        unfinished += [origin for _, _, origin, _, _ in queue]
     return branches
 
 
