@@ -121,3 +121,43 @@ def test_worker_count_is_capped_by_the_cores_and_the_points():
     assert worker_count(1000, 1) == 1
     assert worker_count(1, 100) == 1
     assert worker_count(5, 0) == 1
+
+
+# ------------------------------------------------------------ FMI statuses
+
+
+def test_run_steps_checks_the_status_of_every_get_real(monkeypatch):
+    from pysim.session import FmuError
+
+    session = SHORT.session()
+    session.start(SHORT.params)
+    real_get = session._get_real
+    calls = []
+
+    def failing_get(component, vrs, n, row):
+        calls.append(row)
+        return 3 if len(calls) == 2 else real_get(component, vrs, n, row)  # fmi2Error on the second read
+
+    monkeypatch.setattr(session, "_get_real", failing_get)
+    with pytest.raises(FmuError, match="fmi2GetReal after the step to tau"):
+        session.run_steps(4, SHORT.period)
+    assert len(calls) == 2
+
+
+def test_run_steps_refuses_a_non_finite_output_returned_with_status_ok(monkeypatch):
+    import ctypes
+
+    from pysim.session import FmuError
+
+    session = SHORT.session()
+    session.start(SHORT.params)
+    real_get = session._get_real
+
+    def nan_get(component, vrs, n, row):
+        status = real_get(component, vrs, n, row)
+        ctypes.c_double.from_address(row).value = float("nan")  # X of this row
+        return status
+
+    monkeypatch.setattr(session, "_get_real", nan_get)
+    with pytest.raises(FmuError, match="non-finite output with status OK"):
+        session.run_steps(2, SHORT.period)
