@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sqlite3
+
 import numpy as np
 import pytest
 
@@ -69,3 +71,27 @@ def test_interrupted_run_resumes_computing_only_the_missing_points(tmp_path):
     assert len(recomputed) == len(omegas) - kept
     assert sorted(resumed) == sorted(uninterrupted)
     assert all(resumed[i].tobytes() == uninterrupted[i].tobytes() for i in uninterrupted)
+
+
+SWEEP = ["sweep", "--param", "Omega", "--start", "0.7", "--stop", "1.7", "--points", "8", "--transient", "150",
+         "--sample", "40", "--jobs", "2"]
+
+
+def test_sweep_rerun_takes_every_point_from_the_store_and_writes_the_same_table(tmp_path, capsys, monkeypatch):
+    from pysim import analysis
+    from pysim.cli import main
+
+    assert main([*SWEEP, "--out", str(tmp_path)]) == 0
+    first = (tmp_path / "sweep.csv").read_bytes()
+    with sqlite3.connect(tmp_path / "points.sqlite") as db:
+        assert db.execute("SELECT COUNT(*) FROM points").fetchone()[0] == 8
+
+    def no_computation(*args, **kwargs):
+        raise AssertionError("a stored point was computed again")
+
+    monkeypatch.setattr(analysis, "integrate_orbit", no_computation)  # in this process: --jobs 1
+    assert main([*SWEEP, "--out", str(tmp_path), "--jobs", "1"]) == 0
+    assert (tmp_path / "sweep.csv").read_bytes() == first
+    capsys.readouterr()
+    assert main([*SWEEP, "--zeta", "0.01", "--out", str(tmp_path)]) == 2
+    assert "zeta: stored 0.02, now 0.01" in capsys.readouterr().err
