@@ -28,7 +28,6 @@ from .continuation import (
     ContinuationSettings,
     Event,
     continue_orbits,
-    orbits_on_branch,
     same_orbit,
     write_branches,
 )
