@@ -369,6 +369,10 @@ def study_continuation(sweeps: list[tuple[GearSystem, object]], points: list[tup
 _KIND = {"period-doubling": "period doubling", "fold": "fold", "neimark-sacker": "Neimark-Sacker"}
 
 
+def _mu_text(multipliers: list[tuple[float, float]]) -> str:
+    return ", ".join(f"{re:.4g}" if abs(im) < 1e-9 else f"{re:.3g}{im:+.3g}i" for re, im in multipliers)
+
+
 def boundary_cell(study: ContinuationStudy | None, param: str, at: float) -> str:
     """The continuation column of the report's boundary tables for the bisection boundary ``at``."""
     if study is None:
@@ -382,7 +386,7 @@ def boundary_cell(study: ContinuationStudy | None, param: str, at: float) -> str
     if b.kind is None:
         return (f"P{b.period}: no bifurcation within ±{study.window:g} of the range" if b.covered else
                 f"P{b.period}: the branch stops before the boundary")
-    mu = ", ".join(f"{re:.4g}" if abs(im) < 1e-9 else f"{re:.3g}{im:+.3g}i" for re, im in b.multipliers)
+    mu = _mu_text(b.multipliers)
     return (f"{_KIND[b.kind]} of P{b.period} at {b.value:.8f} (μ {mu}; Δ {b.distance:.1e})"
             + ("" if b.explains else " — not at the boundary"))
 
@@ -406,7 +410,7 @@ def report_lines(study: ContinuationStudy | None) -> list[str]:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for b in study.boundaries:
-        mu = ", ".join(f"{re:.4g}" if abs(im) < 1e-9 else f"{re:.3g}{im:+.3g}i" for re, im in b.multipliers)
+        mu = _mu_text(b.multipliers)
         kind = f"{_KIND[b.kind]} at {b.value:.8f}" if b.kind else "none in the window"
         dist = "" if b.distance is None else f"{b.distance:.1e}"
         graze = "" if b.grazing is None else f"{b.grazing:.8f}"
