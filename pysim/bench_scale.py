@@ -51,8 +51,10 @@ OMEGAS = (0.7, 0.9, 1.219, 1.3)
 #: The sweep timed on every engine, at the seed's run lengths.
 SWEEP_POINTS = 120
 #: Chart sizes of the memory measurement (short orbits: memory, not physics, is measured).
-MEMORY_SIZES = ((40, 25), (160, 100))
+MEMORY_SIZES = ((40, 25), (120, 80))
 MEMORY_ORBIT = ("--transient", "20", "--sample", "32")
+#: Runs of each timed sweep (the fastest counts).
+REPEATS = 3
 #: Cells of the projected chart and the worker counts.
 PROJECTED_CELLS = 1000 * 1000
 PROJECTED_WORKERS = (1, 2, 64, 512)
@@ -74,17 +76,19 @@ def per_period_costs() -> dict:
     rows = {}
     for omega in OMEGAS:
         s = system.with_value("Omega", omega)
-        session.start(s.params, 0.0, 0.0, s.solver)
-        session.run_steps(500, s.period)  # past the start-up transient
-        t0 = time.perf_counter()
-        session.run_steps(PERIODS, s.period)
-        stepped = (time.perf_counter() - t0) / PERIODS * 1e6
-        session.start(s.params, 0.0, 0.0, s.solver)
-        session.run_steps(500, s.period)
-        t0 = time.perf_counter()
-        session.step(PERIODS * s.period)
-        inside = (time.perf_counter() - t0) / PERIODS * 1e6
-        rows[str(omega)] = {"pysim_us": stepped, "fmu_us": inside}
+        stepped, inside = [], []
+        for _ in range(REPEATS):  # the same periods each time: the fastest run is the least disturbed
+            session.start(s.params, 0.0, 0.0, s.solver)
+            session.run_steps(500, s.period)  # past the start-up transient
+            t0 = time.perf_counter()
+            session.run_steps(PERIODS, s.period)
+            stepped.append((time.perf_counter() - t0) / PERIODS * 1e6)
+            session.start(s.params, 0.0, 0.0, s.solver)
+            session.run_steps(500, s.period)
+            t0 = time.perf_counter()
+            session.step(PERIODS * s.period)
+            inside.append((time.perf_counter() - t0) / PERIODS * 1e6)
+        rows[str(omega)] = {"pysim_us": min(stepped), "fmu_us": min(inside)}
     return {"per_omega": rows, "pysim_us": float(np.median([r["pysim_us"] for r in rows.values()])),
             "fmu_us": float(np.median([r["fmu_us"] for r in rows.values()]))}
 
@@ -96,24 +100,38 @@ def _timed_sweep(system: GearSystem, values: np.ndarray) -> tuple[float, list]:
 
 
 def engine_comparison(workers: int) -> dict:
-    """The same sweep on one process, the pool of ``workers`` and a Dask cluster of ``workers``."""
+    """The same sweep on one process, the pool of ``workers`` and a Dask cluster of ``workers``.
+
+    The three runs alternate :data:`REPEATS` times on engines started once, and
+    the fastest of each counts: on a shared machine the minimum is the run
+    least disturbed by other work.
+    """
     system = GearSystem().with_value("zeta", TABLE2_ZETA)
     values = sweep_values(*OMEGA_RANGE, SWEEP_POINTS)
-    with use_engine(SerialEngine()):
-        one, reference = _timed_sweep(system, values)
-    with use_engine(ProcessEngine(workers)):
-        _timed_sweep(system, values[:4 * workers])  # workers forked and FMU loaded before timing
-        pool, pool_rows = _timed_sweep(system, values)
     t0 = time.perf_counter()
-    engine = make_engine(cluster=f"local:{workers}")
+    dask = make_engine(cluster=f"local:{workers}")
     start_up = time.perf_counter() - t0
-    with use_engine(engine):
-        _timed_sweep(system, values[:4 * workers])
-        dask, dask_rows = _timed_sweep(system, values)
-    return {"points": SWEEP_POINTS, "workers": workers, "one_process_s": one, "pool_s": pool, "dask_s": dask,
-            "dask_start_s": start_up, "dask_over_pool": dask / pool - 1, "speedup": one / pool,
-            "identical": pool_rows == reference and dask_rows == reference,
-            "ms_per_point_one_process": one / SWEEP_POINTS * 1e3}
+    engines = {"one_process_s": SerialEngine(), "pool_s": ProcessEngine(workers), "dask_s": dask}
+    times: dict[str, list[float]] = {name: [] for name in engines}
+    rows = {}
+    try:
+        for engine in engines.values():  # workers started and the FMU loaded before timing
+            with use_engine(engine, close=False):
+                _timed_sweep(system, values[:4 * workers])
+        for _ in range(REPEATS):
+            for name, engine in engines.items():
+                with use_engine(engine, close=False):
+                    wall, rows[name] = _timed_sweep(system, values)
+                times[name].append(wall)
+    finally:
+        for engine in engines.values():
+            engine.close()
+    best = {name: min(t) for name, t in times.items()}
+    return {"points": SWEEP_POINTS, "workers": workers, "repeats": REPEATS, **best, "all_s": times,
+            "dask_start_s": start_up, "dask_over_pool": best["dask_s"] / best["pool_s"] - 1,
+            "speedup": best["one_process_s"] / best["pool_s"],
+            "identical": rows["pool_s"] == rows["one_process_s"] == rows["dask_s"],
+            "ms_per_point_one_process": best["one_process_s"] / SWEEP_POINTS * 1e3}
 
 
 def chart_throughput(workers: int, tmp: Path) -> dict:

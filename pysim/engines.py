@@ -209,14 +209,15 @@ def active_engine() -> Engine | None:
 
 
 @contextlib.contextmanager
-def use_engine(engine: Engine) -> Iterator[Engine]:
-    """Run every :func:`pysim.parallel.imap_points` inside the block on ``engine``; close it after."""
+def use_engine(engine: Engine, close: bool = True) -> Iterator[Engine]:
+    """Run every :func:`pysim.parallel.imap_points` inside the block on ``engine``; close it after unless not ``close``."""
     _ACTIVE.append(engine)
     try:
         yield engine
     finally:
         _ACTIVE.pop()
-        engine.close()
+        if close:
+            engine.close()
 
 
 def make_engine(jobs: int | None = None, scheduler: str | None = None, cluster: str | None = None) -> Engine:
