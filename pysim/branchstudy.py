@@ -39,8 +39,9 @@ if TYPE_CHECKING:
 #: Initial conditions tried for attractors at the ends of a range: rest, then a 3 x 3 grid over the seed's
 #: impact-map window [-2, 2] x [-2, 1].
 START_GRID = ((0.0, 0.0),) + tuple((x, v) for x in (-2.0, 0.0, 2.0) for v in (-2.0, -0.5, 1.0))
-#: Events that explain a change of the attractor (a grazing alone changes the impact type, not the period).
-STABILITY_EVENTS = ("period-doubling", "fold", "neimark-sacker")
+#: Events that explain a change of the attractor (a grazing alone changes the impact type, not the period);
+#: a merge is the period doubling at which a doubled branch is born, seen from that branch.
+STABILITY_EVENTS = ("period-doubling", "fold", "neimark-sacker", "merge")
 
 
 @dataclass
@@ -369,6 +370,13 @@ def study_continuation(sweeps: list[tuple[GearSystem, object]], points: list[tup
 _KIND = {"period-doubling": "period doubling", "fold": "fold", "neimark-sacker": "Neimark-Sacker"}
 
 
+def _event_text(kind: str, period: int) -> str:
+    """``"period doubling of P4"``; a merge is the doubling of the half-period orbit, where this one is born."""
+    if kind == "merge":
+        return f"period doubling of P{period // 2} (birth of this P{period})"
+    return f"{_KIND[kind]} of P{period}"
+
+
 def _mu_text(multipliers: list[tuple[float, float]]) -> str:
     return ", ".join(f"{re:.4g}" if abs(im) < 1e-9 else f"{re:.3g}{im:+.3g}i" for re, im in multipliers)
 
@@ -387,7 +395,7 @@ def boundary_cell(study: ContinuationStudy | None, param: str, at: float) -> str
         return (f"P{b.period}: no bifurcation within ±{study.window:g} of the range" if b.covered else
                 f"P{b.period}: the branch stops before the boundary")
     mu = _mu_text(b.multipliers)
-    return (f"{_KIND[b.kind]} of P{b.period} at {b.value:.8f} (μ {mu}; Δ {b.distance:.1e})"
+    return (f"{_event_text(b.kind, b.period)} at {b.value:.8f} (μ {mu}; Δ {b.distance:.1e})"
             + ("" if b.explains else " — not at the boundary"))
 
 
@@ -411,7 +419,7 @@ def report_lines(study: ContinuationStudy | None) -> list[str]:
     ]
     for b in study.boundaries:
         mu = _mu_text(b.multipliers)
-        kind = f"{_KIND[b.kind]} at {b.value:.8f}" if b.kind else "none in the window"
+        kind = f"{_event_text(b.kind, b.period)} at {b.value:.8f}" if b.kind else "none in the window"
         dist = "" if b.distance is None else f"{b.distance:.1e}"
         graze = "" if b.grazing is None else f"{b.grazing:.8f}"
         verdict = ("local bifurcation" if b.explains else

@@ -194,3 +194,31 @@ def test_cli_refuses_bad_input_in_one_line(args, option, capsys):
     code, _, err = _cli(capsys, *args)
     assert code == 2, err
     assert len(err.strip().splitlines()) == 1 and option in err
+
+
+# ---------------------------------------------------------------- the study's use
+def test_boundary_continuation_finds_the_doubling_of_the_cascade(cascade):
+    """From the P4 attractor below the P4 -> P8 boundary, the same doubling the switched branch found."""
+    from pysim.branchstudy import boundary_continuation
+    from pysim.studydata import Boundary
+
+    _, branches = cascade
+    switched = [e for e in branches[1].events if e.kind == "period-doubling"][0]
+    result = boundary_continuation(GearSystem(GearParams()), "Omega", Boundary(0.7965, 0.7985, 0.7975, "P4", "P8"),
+                                   1.0)
+    assert (result.period, result.kind, result.explains, result.covered) == (4, "period-doubling", True, True)
+    assert abs(result.value - switched.value) < 1e-8
+
+
+def test_newton_grid_finds_both_coexisting_orbits_and_an_unstable_one():
+    from pysim.branchstudy import orbits_by_newton
+
+    system = GearSystem(GearParams(zeta=0.0025, Omega=0.7))
+    orbits = orbits_by_newton(system, periods=(1,))
+    stable = [o for o in orbits if o.stable]
+    for point in ((2.7251, -1.1765), (-1.7830, 1.8119)):
+        assert min(np.linalg.norm(o.fixed_point - point) for o in stable) < 1e-3
+    unstable = [o for o in orbits if o.stability == "unstable"]
+    assert unstable  # saddles between the basins
+    for o in unstable:  # a saddle: one multiplier outside the unit circle, one inside
+        assert abs(o.multipliers[0]) > 1.0 > abs(o.multipliers[1])
