@@ -291,6 +291,10 @@ def run_regression(update: bool, golden_dir: Path, jobs: int | None = None) -> i
     golden_dir = Path(golden_dir)
     path = golden_dir / GOLDEN_NAME
     golden = load_golden(golden_dir)
+    if golden is None and not update:  # told before minutes of computing, not after
+        print(f"regression: no golden file at {path}; create it with `python -m pysim regression --update`",
+              file=sys.stderr)
+        return 1
     current = compute_current(jobs)
     record = golden_record(current)
     n_labels, n_points = len(record["labels"]), len(record["poincare"])
@@ -311,10 +315,6 @@ def run_regression(update: bool, golden_dir: Path, jobs: int | None = None) -> i
         else:
             print(f"rewrote {path}: no change beyond the tolerances ({summary})")
         return 0
-    if golden is None:
-        print(f"regression: no golden file at {path}; create it with `python -m pysim regression --update`",
-              file=sys.stderr)
-        return 1
     notes: list[str] = []
     diffs = compare(golden, record, notes)
     for line in notes:

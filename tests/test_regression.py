@@ -165,7 +165,10 @@ def test_command_exits_1_with_a_readable_diff(current, tmp_path, monkeypatch, ca
     assert "regression OK" in capsys.readouterr().out
 
 
-def test_missing_golden_file_fails(current, tmp_path, monkeypatch, capsys):
-    monkeypatch.setattr(regression, "compute_current", lambda jobs=None, progress=None: current)
+def test_missing_golden_file_fails_before_computing(tmp_path, monkeypatch, capsys):
+    def must_not_run(jobs=None, progress=None):
+        raise AssertionError("the subset was computed although there is nothing to compare it with")
+
+    monkeypatch.setattr(regression, "compute_current", must_not_run)
     assert cli.main(["regression", "--golden", str(tmp_path / "nowhere")]) == 1
     assert "--update" in capsys.readouterr().err
