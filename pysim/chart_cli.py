@@ -16,8 +16,7 @@ from pathlib import Path
 
 from .chart import Axis, ChartSpec, run_chart
 from .params import MODEL_PARAMETERS, ParameterError
-from .plots import FORMATS
-from .scaleout import add_engine_options, resumable_run
+from .scaleout import resumable_run
 from .sweep import START_MODES
 
 #: Default output folder.
@@ -60,7 +59,7 @@ def cmd_chart(args) -> int:
 
 def add_parsers(sub) -> None:
     """Add ``chart`` to the ``pysim`` subcommands."""
-    from .cli import _jobs_option, _model_options, _positive_int, _run_options
+    from .cli import _many_points_options, _model_options, _positive_int, _run_options
 
     p = sub.add_parser("chart", help="two-parameter chart (motion type, LLE, impact type per cell)")
     _model_options(p)
@@ -73,8 +72,5 @@ def add_parsers(sub) -> None:
     g.add_argument("--start-mode", choices=START_MODES, default=START_MODES[0],
                    help="zero initial conditions per cell, or continuation along each row (increasing x)")
     g.add_argument("--probe", action="store_true", help="flag sensitivity to initial conditions per cell")
-    _jobs_option(p)
-    add_engine_options(p)
-    p.add_argument("--out", help=f"output folder (default {DEFAULT_OUT})")
-    p.add_argument("--format", choices=FORMATS, default=FORMATS[0])
+    _many_points_options(p, DEFAULT_OUT)
     p.set_defaults(func=cmd_chart)
