@@ -3,10 +3,12 @@
 ``python -m pysim.bench_scale --out results/bench_scale.json`` (``make
 bench-scale``, run by ``make bench``) measures
 
-* the cost per excitation period through pysim (one ``fmi2DoStep`` per period,
-  :meth:`pysim.session.FmuSession.run_steps`) and inside the FMU (one
+* the cost per excitation period through pysim
+  (:meth:`pysim.session.FmuSession.run_steps`) on the plain FMI path (one
+  ``fmi2DoStep`` and one ``fmi2GetReal`` per period) and on the batch path (the
+  FMU's ``spurgear_run_periods``, when it exports it), and inside the FMU (one
   ``fmi2DoStep`` over all the periods, so no per-period call overhead), with
-  the exact solver; and the batch entry point's when the FMU exports one;
+  the exact solver;
 * the same zero-start sweep on the local process pool and on a local Dask
   cluster of the same size (cluster start-up reported apart), and on one
   worker against two;
@@ -69,28 +71,63 @@ def batch_symbols(fmu: Path | None = None) -> list[str]:
     return [line.split()[-1] for line in out.splitlines() if " T " in line and not line.split()[-1].startswith("fmi2")]
 
 
+def _timed_periods(session, s, batch: bool) -> float:
+    """Microseconds per period of :data:`PERIODS` steps through ``run_steps``, batch path or plain FMI."""
+    saved = session._batch
+    if not batch:
+        session._batch = None  # the plain path: one fmi2DoStep and one fmi2GetReal per period
+    try:
+        session.start(s.params, 0.0, 0.0, s.solver)
+        session.run_steps(500, s.period)  # past the start-up transient
+        t0 = time.perf_counter()
+        session.run_steps(PERIODS, s.period)
+        return (time.perf_counter() - t0) / PERIODS * 1e6
+    finally:
+        session._batch = saved
+
+
 def per_period_costs() -> dict:
-    """Microseconds per excitation period through pysim and inside the FMU, exact solver."""
+    """Microseconds per excitation period, exact solver: through pysim (plain FMI, batch) and inside the FMU."""
     session = get_session()
     system = GearSystem(orbit=OrbitSettings(0, 1))
+    paths = ("plain", "batch") if session.uses_batch else ("plain",)
     rows = {}
     for omega in OMEGAS:
         s = system.with_value("Omega", omega)
-        stepped, inside = [], []
+        times: dict[str, list[float]] = {name: [] for name in (*paths, "fmu")}
         for _ in range(REPEATS):  # the same periods each time: the fastest run is the least disturbed
-            session.start(s.params, 0.0, 0.0, s.solver)
-            session.run_steps(500, s.period)  # past the start-up transient
-            t0 = time.perf_counter()
-            session.run_steps(PERIODS, s.period)
-            stepped.append((time.perf_counter() - t0) / PERIODS * 1e6)
+            for name in paths:
+                times[name].append(_timed_periods(session, s, batch=name == "batch"))
             session.start(s.params, 0.0, 0.0, s.solver)
             session.run_steps(500, s.period)
             t0 = time.perf_counter()
             session.step(PERIODS * s.period)
-            inside.append((time.perf_counter() - t0) / PERIODS * 1e6)
-        rows[str(omega)] = {"pysim_us": min(stepped), "fmu_us": min(inside)}
-    return {"per_omega": rows, "pysim_us": float(np.median([r["pysim_us"] for r in rows.values()])),
-            "fmu_us": float(np.median([r["fmu_us"] for r in rows.values()]))}
+            times["fmu"].append((time.perf_counter() - t0) / PERIODS * 1e6)
+        rows[str(omega)] = {f"{name}_us": min(t) for name, t in times.items()}
+    out = {"per_omega": rows}
+    for name in (*paths, "fmu"):
+        out[f"{name}_us"] = float(np.median([r[f"{name}_us"] for r in rows.values()]))
+    out["pysim_us"] = out.get("batch_us", out["plain_us"])  # what pysim runs take
+    return out
+
+
+def _per_period_report(costs: dict, load: float) -> str:
+    """The per-period targets with their figures and, for a missed one, what limits it."""
+    fmu, pysim = costs["fmu_us"], costs["pysim_us"]
+    lines = [f"per period, exact solver, median of {len(OMEGAS)} frequencies: through pysim plain FMI "
+             f"{costs['plain_us']:.2f} us" + (f", batch {costs['batch_us']:.2f} us" if "batch_us" in costs else
+                                             " (no batch entry point in this FMU)")]
+    lines.append(f"  through pysim {pysim:.2f} us (target <= {TARGET_PYSIM_US}: {_verdict(pysim <= TARGET_PYSIM_US)})"
+                 + ("" if pysim <= TARGET_PYSIM_US else
+                    f"; limited by {'the FMU itself' if pysim - fmu < 0.5 * pysim else 'the per-call overhead'}: "
+                    f"{fmu:.2f} us inside the FMU + {pysim - fmu:.2f} us of calls and copies"))
+    lines.append(f"  inside the FMU (one fmi2DoStep over {PERIODS} periods) {fmu:.2f} us (target <= {TARGET_FMU_US}: "
+                 f"{_verdict(fmu <= TARGET_FMU_US)})"
+                 + ("" if fmu <= TARGET_FMU_US else
+                    "; limited by the exact solver's own arithmetic (certified sub-steps, a sine-cosine pair and "
+                    "an exponential per sub-step: instruction counts in fmu_build/README.md) and by the "
+                    f"machine's load (load average {load:.1f} on {default_jobs()} cores)"))
+    return "\n".join(lines)
 
 
 def _timed_sweep(system: GearSystem, values: np.ndarray) -> tuple[float, list]:
@@ -224,10 +261,7 @@ def main(argv: list[str] | None = None) -> int:
     results["batch_symbols"] = symbols
     print(f"batch entry point: {', '.join(symbols) if symbols else 'not exported by this FMU (plain FMI only)'}")
     costs = results["per_period"] = per_period_costs()
-    print(f"per period, exact solver: through pysim {costs['pysim_us']:.2f} us (target <= {TARGET_PYSIM_US}: "
-          f"{_verdict(costs['pysim_us'] <= TARGET_PYSIM_US)}), inside the FMU {costs['fmu_us']:.2f} us "
-          f"(target <= {TARGET_FMU_US}: {_verdict(costs['fmu_us'] <= TARGET_FMU_US)}); "
-          f"per-call overhead {costs['pysim_us'] - costs['fmu_us']:.2f} us")
+    print(_per_period_report(costs, os.getloadavg()[0]))
     eng = results["engines"] = engine_comparison(workers)
     print(f"sweep of {eng['points']} points: 1 process {eng['one_process_s']:.2f} s, pool of {workers} "
           f"{eng['pool_s']:.2f} s, Dask local:{workers} {eng['dask_s']:.2f} s (+{eng['dask_start_s']:.1f} s start-up); "

@@ -4,7 +4,10 @@ The FMU is extracted, its model description read and a Co-Simulation
 instance created once; every run resets that instance with ``fmi2Reset``.
 The per-period hot path calls the FMU's ``fmi2DoStep`` and ``fmi2GetReal``
 through ctypes with preallocated buffers, so a Poincaré point costs two
-foreign calls and no Python object construction beyond the results.
+foreign calls and no Python object construction beyond the results; when the
+FMU exports the optional batch entry point ``spurgear_run_periods``
+(``fmu_build/SpurGearPair/INTERFACE.md``), whole runs of excitation periods
+cost one foreign call, with results identical bit for bit.
 """
 
 from __future__ import annotations
@@ -45,6 +48,15 @@ SOLVER_CHOICES = (*SOLVERS, ME_SOLVER)
 #: Outputs read after every step, in this order.
 STEP_OUTPUTS = ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")
 STEP_COUNTERS = ("contact", "nContact", "nGrazing")
+
+#: The FMU's optional batch entry point and its per-period record (``SpurGearPeriod``
+#: in ``fmu_build/SpurGearPair/batch.h``: six doubles, two int32, 56 bytes).
+BATCH_SYMBOL = "spurgear_run_periods"
+BATCH_RECORD = np.dtype([(name, "<f8") for name in ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")]
+                        + [("nContact", "<i4"), ("nGrazing", "<i4")])
+#: Fewest periods sent through the batch entry point: a batch call has a fixed cost
+#: (buffers, the time read back) of about 20 us, the plain path saves about 3 us a period.
+BATCH_MIN_PERIODS = 8
 
 
 #: fmi2Status values above this one (fmi2Discard, fmi2Error, fmi2Fatal) mean the call failed.
@@ -173,6 +185,9 @@ class FmuSession:
         self._int_vrs = [self.vr[n] for n in STEP_COUNTERS]
         self._n_real = n_real
         self._one_step = np.empty((1, n_real))
+        self._batch = _batch_entry_point(dll)
+        self._period = float("nan")  # of the started run: the batch's step
+        self._time_vr = (ctypes.c_uint * 1)(self.vr["time"])
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
@@ -210,6 +225,7 @@ class FmuSession:
         except Exception as exc:  # fmpy raises a bare exception type per status
             raise self._fail("the FMU refused the run set-up") from exc
         self._time = start_time
+        self._period = params.period
 
     def step(self, h: float) -> tuple[float, ...]:
         """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
@@ -226,9 +242,16 @@ class FmuSession:
             Step size (one excitation period for Poincaré points).
         out : numpy.ndarray, optional
             A C-contiguous ``(n, len(STEP_OUTPUTS))`` float array to fill.
+
+        Runs of at least :data:`BATCH_MIN_PERIODS` steps of exactly one excitation
+        period go through the batch entry point when the FMU exports it
+        (:attr:`uses_batch`), others through
+        ``fmi2DoStep`` and ``fmi2GetReal`` per step; the results are the same.
         """
         if out is None:
             out = np.empty((n, self._n_real))
+        if self._batch is not None and h == self._period and n >= BATCH_MIN_PERIODS:
+            return self._run_periods(n, out)
         do_step, get_real, component = self._do_step, self._get_real, self._component
         vrs, n_real = self._real_vrs_address, self._n_real
         row, stride = out.ctypes.data, out.strides[0]
@@ -247,6 +270,31 @@ class FmuSession:
             bad = int(np.argwhere(~np.isfinite(out[:n]))[0, 0])
             raise FmuError(f"the FMU returned a non-finite output with status OK after the step to "
                            f"tau = {self._time - (n - 1 - bad) * h:.17g}")
+        return out
+
+    @property
+    def uses_batch(self) -> bool:
+        """Whether the loaded FMU exports :data:`BATCH_SYMBOL` (whole periods in one call)."""
+        return self._batch is not None
+
+    def _run_periods(self, n: int, out: np.ndarray) -> np.ndarray:
+        records = np.empty(n, BATCH_RECORD)
+        done = ctypes.c_int64(0)
+        status = self._batch(self._component, n, records.ctypes.data, n, ctypes.byref(done))
+        done = done.value
+        # the record's doubles, in STEP_OUTPUTS order, are its first six of seven 8-byte words
+        out[:done] = records.view("<f8").reshape(n, BATCH_RECORD.itemsize // 8)[:done, :self._n_real]
+        now = ctypes.c_double()
+        if self._get_real(self._component, self._time_vr, 1, ctypes.addressof(now)) > FMI2_WARNING:
+            raise self._fail("fmi2GetReal of the time after a batch of periods")
+        self._time = now.value
+        if status > FMI2_WARNING:
+            raise self._fail(f"{BATCH_SYMBOL}: period {done + 1} of {n}, at tau = {self._time:.17g}")
+        bad = np.flatnonzero(~np.isfinite(out[:done]).all(axis=1))
+        if done < n or bad.size:  # a record read with fmi2Warning ends the batch
+            row = int(bad[0]) if bad.size else done - 1
+            raise FmuError(f"the FMU returned a non-finite output with status OK after the step to "
+                           f"tau = {self._time - (done - 1 - row) * self._period:.17g}")
         return out
 
     def simulate_me(self, params: GearParams, x0: float, v0: float, stop_time: float, output_interval: float,
@@ -293,7 +341,18 @@ class FmuSession:
 _DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
 _GET_REAL = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
 
+_BATCH = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int64, ctypes.c_void_p, ctypes.c_size_t,
+                          ctypes.c_void_p)
+
 _SESSIONS: dict[str, FmuSession] = {}
+
+
+def _batch_entry_point(dll: ctypes.CDLL):
+    """The FMU's :data:`BATCH_SYMBOL` as a ctypes function, or None when the binary does not export it."""
+    try:
+        return _BATCH((BATCH_SYMBOL, dll))
+    except AttributeError:
+        return None
 
 
 def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:

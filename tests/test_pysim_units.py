@@ -139,6 +139,7 @@ def test_run_steps_checks_the_status_of_every_get_real(monkeypatch):
         return 3 if len(calls) == 2 else real_get(component, vrs, n, row)  # fmi2Error on the second read
 
     monkeypatch.setattr(session, "_get_real", failing_get)
+    monkeypatch.setattr(session, "_batch", None)  # the plain FMI path, one fmi2GetReal per step
     with pytest.raises(FmuError, match="fmi2GetReal after the step to tau"):
         session.run_steps(4, SHORT.period)
     assert len(calls) == 2
@@ -159,5 +160,6 @@ def test_run_steps_refuses_a_non_finite_output_returned_with_status_ok(monkeypat
         return status
 
     monkeypatch.setattr(session, "_get_real", nan_get)
+    monkeypatch.setattr(session, "_batch", None)  # the plain FMI path, one fmi2GetReal per step
     with pytest.raises(FmuError, match="non-finite output with status OK"):
         session.run_steps(2, SHORT.period)
