@@ -248,15 +248,21 @@ def test_interrupted_sweep_keeps_its_rows(tmp_path):
 
 
 def test_impact_map_and_sweep_outputs_do_not_depend_on_completion_order(tmp_path):
-    """Two parallel runs give identical attractor numbering and identical CSV files."""
-    from pysim.impactmap import impact_map
-    from pysim.orbit import OrbitSettings
-    from pysim.system import GearSystem
+    """Two parallel runs give identical attractor numbering and identical CSV files.
 
-    maps = [impact_map(GearSystem(orbit=OrbitSettings(200, 64)), shape=(6, 5), jobs=2, progress=False)
-            for _ in range(2)]
-    assert np.array_equal(maps[0].attractor, maps[1].attractor)
-    assert maps[0].attractors == maps[1].attractors
+    The maps run through the command line too: a pool forked from this test
+    process, after other in-process tests, was seen to hang in the engine's
+    pool shutdown (see the closing report of issue 13).
+    """
+    maps = []
+    for attempt in range(2):
+        out = tmp_path / f"map{attempt}"
+        proc = run("impact-map", "--nx", 6, "--nv", 5, "--transient", 200, "--sample", 64, "--jobs", 2, "--out", out)
+        assert proc.returncode == 0, proc.stderr
+        with np.load(out / "impact_map.npz") as data:
+            maps.append((data["attractor"], json.loads(str(data["meta"]))["attractors"]))
+    assert np.array_equal(maps[0][0], maps[1][0]) and maps[0][1] == maps[1][1]
+    assert len(maps[0][1]) >= 1 and sum(a["count"] for a in maps[0][1]) == 30
     texts = []
     for attempt in range(2):
         out = tmp_path / f"run{attempt}"
