@@ -131,7 +131,9 @@ def stored_points(path) -> int:
 
 
 def test_killed_client_resumed_by_the_same_command_writes_the_identical_file(tmp_path):
-    args = [*CHART_ARGS, "--ny", "10", "--transient", "300"]  # 80 cells, enough to be killed mid-run
+    # 80 cells of ~40 ms each on an idle core (a 300-period transient finished all 80 within one
+    # 0.25 s store commit), so the client is still running when the first points are stored
+    args = [*CHART_ARGS, "--ny", "10", "--transient", "12000"]
     assert main([*args, "--out", str(tmp_path / "whole")]) == 0
     run = tmp_path / "killed"
     client = subprocess.Popen([sys.executable, "-m", "pysim", *args, "--out", str(run)],
