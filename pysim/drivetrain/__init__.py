@@ -1,0 +1,11 @@
+"""Drivetrain co-simulation: FMUs connected in an SSP system, run on third-party engines.
+
+Modules
+-------
+system
+    Typed description of a co-simulation system (components, parameters, connections).
+ssp
+    Writes a system as an SSP 1.0 package (``SystemStructure.ssd`` plus FMUs) and checks it with fmpy.
+engines
+    Adapters that run an SSP package on libcosim, Ecos and an FMU container run by fmpy.
+"""
