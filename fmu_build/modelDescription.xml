@@ -83,13 +83,18 @@
     <!-- index 26 --><ScalarVariable name="tanX" valueReference="25" causality="output" variability="continuous" initial="calculated" description="X component of the unit tangent vector of the flow, renormalised after each communication step (Co-Simulation)"><Real unit="1"/></ScalarVariable>
     <!-- index 27 --><ScalarVariable name="tanV" valueReference="26" causality="output" variability="continuous" initial="calculated" description="V component of the unit tangent vector of the flow (Co-Simulation)"><Real unit="1"/></ScalarVariable>
     <!-- index 28 --><ScalarVariable name="tanLog" valueReference="27" causality="output" variability="continuous" initial="calculated" description="Log growth of the tangent vector over the last communication step; its time average is the largest Lyapunov exponent (Co-Simulation)"><Real unit="1"/></ScalarVariable>
+    <!-- index 29 --><ScalarVariable name="dX_dX0" valueReference="28" causality="output" variability="continuous" initial="calculated" description="d X(end) / d X(start) of the last communication step: Jacobian of the step map, product of the flow matrices of its pieces (Co-Simulation; 1 in Model Exchange)"><Real unit="1"/></ScalarVariable>
+    <!-- index 30 --><ScalarVariable name="dX_dV0" valueReference="29" causality="output" variability="continuous" initial="calculated" description="d X(end) / d V(start) of the last communication step (Co-Simulation; 0 in Model Exchange)"><Real unit="1"/></ScalarVariable>
+    <!-- index 31 --><ScalarVariable name="dV_dX0" valueReference="30" causality="output" variability="continuous" initial="calculated" description="d V(end) / d X(start) of the last communication step (Co-Simulation; 0 in Model Exchange)"><Real unit="1"/></ScalarVariable>
+    <!-- index 32 --><ScalarVariable name="dV_dV0" valueReference="31" causality="output" variability="continuous" initial="calculated" description="d V(end) / d V(start) of the last communication step (Co-Simulation; 1 in Model Exchange)"><Real unit="1"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
       <Unknown index="16"/><Unknown index="17"/><Unknown index="18"/><Unknown index="19"/><Unknown index="20"/>
       <Unknown index="21"/><Unknown index="22"/><Unknown index="24"/><Unknown index="25"/><Unknown index="26"/>
-      <Unknown index="27"/><Unknown index="28"/>
+      <Unknown index="27"/><Unknown index="28"/><Unknown index="29"/><Unknown index="30"/><Unknown index="31"/>
+      <Unknown index="32"/>
     </Outputs>
     <Derivatives>
       <Unknown index="3"/>
@@ -99,7 +104,8 @@
       <Unknown index="3"/><Unknown index="5"/>
       <Unknown index="16"/><Unknown index="17"/><Unknown index="18"/><Unknown index="19"/><Unknown index="20"/>
       <Unknown index="21"/><Unknown index="22"/><Unknown index="24"/><Unknown index="25"/><Unknown index="26"/>
-      <Unknown index="27"/><Unknown index="28"/>
+      <Unknown index="27"/><Unknown index="28"/><Unknown index="29"/><Unknown index="30"/><Unknown index="31"/>
+      <Unknown index="32"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

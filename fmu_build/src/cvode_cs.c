@@ -6,8 +6,10 @@
  * CVODE's root finding on X - 1 and X + 1 and the integrator is re-initialised
  * there, because the right-hand side is evaluated in a frozen contact region
  * (smooth within it). A third root function, V, finds the turning points so
- * the extremes over a step are exact. The tangent vector of the flow is
- * integrated alongside for the largest Lyapunov exponent. */
+ * the extremes over a step are exact. The variational equations Phi' = J Phi,
+ * Phi = I at the start of each stiffness piece, are integrated alongside: the
+ * piece's flow matrix gives both the tangent vector of the flow (for the
+ * largest Lyapunov exponent) and the Jacobian of the step. */
 #include "cvode_cs.h"
 
 #include <cvode/cvode.h>
@@ -19,12 +21,13 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-enum { N_CVODE = 4, N_ROOTS = 3 };
+/* y = (X, V, Phi column-major: dX/dX0, dV/dX0, dX/dV0, dV/dV0) */
+enum { N_CVODE = 6, N_ROOTS = 3 };
 
 struct CvodeSolver {
     SUNContext ctx;
     void *mem;
-    N_Vector y, abstol;
+    N_Vector y;
     SUNMatrix jac;
     SUNLinearSolver ls;
     /* what the callbacks need: the model and the frozen piece */
@@ -41,8 +44,10 @@ static int rhs(realtype t, N_Vector yv, N_Vector ydot, void *user) {
     model_derivatives(s->m, t, y[0], y[1], s->region, s->phase, &d[0], &d[1]);
     double J[2][2];
     model_jacobian(s->m, s->region, s->phase, J);
-    d[2] = J[0][0] * y[2] + J[0][1] * y[3];
-    d[3] = J[1][0] * y[2] + J[1][1] * y[3];
+    for (int col = 2; col < N_CVODE; col += 2) {
+        d[col] = J[0][0] * y[col] + J[0][1] * y[col + 1];
+        d[col + 1] = J[1][0] * y[col] + J[1][1] * y[col + 1];
+    }
     return 0;
 }
 
@@ -55,8 +60,7 @@ static int jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix Jm, void *use
     SUNMatZero(Jm);
     for (int i = 0; i < 2; i++)
         for (int j = 0; j < 2; j++) {
-            SM_ELEMENT_D(Jm, i, j) = J[i][j];
-            SM_ELEMENT_D(Jm, i + 2, j + 2) = J[i][j];
+            for (int block = 0; block < N_CVODE; block += 2) SM_ELEMENT_D(Jm, i + block, j + block) = J[i][j];
         }
     return 0;
 }
@@ -67,6 +71,21 @@ static int roots(realtype t, N_Vector yv, realtype *g, void *user) {
     g[0] = y[0] - 1.0;
     g[1] = y[0] + 1.0;
     g[2] = y[1];
+    return 0;
+}
+
+/* Error weights: the usual 1 / (rtol |y| + atol), with the states' weights
+ * raised by sqrt(N_CVODE / 2) so that the variational components, which enter
+ * CVODE's RMS norm beside them, cannot dilute the error control of X and V. */
+static int error_weights(N_Vector yv, N_Vector ewt, void *user) {
+    const CvodeSolver *s = user;
+    const double *y = N_VGetArrayPointer(yv);
+    double *w = N_VGetArrayPointer(ewt);
+    const double state_gain = sqrt(N_CVODE / 2.0);
+    for (int i = 0; i < N_CVODE; i++) {
+        w[i] = 1.0 / (s->m->rtol * fabs(y[i]) + s->m->atol);
+        if (i < 2) w[i] *= state_gain;
+    }
     return 0;
 }
 
@@ -83,16 +102,14 @@ CvodeSolver *cvode_solver_create(char *msg, int len) {
     }
     int ok = SUNContext_Create(NULL, &s->ctx) == 0;
     if (ok) ok = (s->y = N_VNew_Serial(N_CVODE, s->ctx)) != NULL;
-    if (ok) ok = (s->abstol = N_VNew_Serial(N_CVODE, s->ctx)) != NULL;
     if (ok) ok = (s->mem = CVodeCreate(CV_ADAMS, s->ctx)) != NULL;
     if (ok) {
         N_VConst(0.0, s->y);
-        N_VConst(1.0, s->abstol);
         ok = CVodeInit(s->mem, rhs, 0.0, s->y) == CV_SUCCESS;
     }
     if (ok) ok = CVodeSetErrHandlerFn(s->mem, error_handler, s) == CV_SUCCESS;
     if (ok) ok = CVodeSetUserData(s->mem, s) == CV_SUCCESS;
-    if (ok) ok = CVodeSVtolerances(s->mem, 1e-10, s->abstol) == CV_SUCCESS;
+    if (ok) ok = CVodeWFtolerances(s->mem, error_weights) == CV_SUCCESS;
     if (ok) ok = (s->jac = SUNDenseMatrix(N_CVODE, N_CVODE, s->ctx)) != NULL;
     if (ok) ok = (s->ls = SUNLinSol_Dense(s->y, s->jac, s->ctx)) != NULL;
     if (ok) ok = CVodeSetLinearSolver(s->mem, s->ls, s->jac) == CV_SUCCESS;
@@ -114,7 +131,6 @@ void cvode_solver_free(CvodeSolver *s) {
     if (s->ls) SUNLinSolFree(s->ls);
     if (s->jac) SUNMatDestroy(s->jac);
     if (s->y) N_VDestroy(s->y);
-    if (s->abstol) N_VDestroy(s->abstol);
     if (s->ctx) SUNContext_Free(&s->ctx);
     free(s);
 }
@@ -144,22 +160,17 @@ static int restart(CvodeSolver *s, double t, char *msg, int len) {
 int cvode_advance(CvodeSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
     const double T = model_period(m);
     double *y = N_VGetArrayPointer(s->y);
-    double log_growth = 0.0;
+    double log_growth = 0.0, tx = m->tan_x, tv = m->tan_v;
     y[0] = m->X;
     y[1] = m->V;
-    y[2] = m->tan_x;
-    y[3] = m->tan_v;
     s->m = m;
-    N_VConst(m->atol, s->abstol);
-    if (CVodeSVtolerances(s->mem, m->rtol, s->abstol) != CV_SUCCESS) {
-        snprintf(msg, (size_t)len, "CVODE refused the tolerances rtol = %g, atol = %g", m->rtol, m->atol);
-        return 1;
-    }
 
     while (model_before(m, n_end, offset_end)) {
         const double o_stop = model_begin_piece(m, n_end, offset_end), o0 = m->offset;
         s->phase = m->phase;
         s->region = m->contact;
+        y[2] = y[5] = 1.0;
+        y[3] = y[4] = 0.0;
         if (restart(s, o0, msg, len)) return 1;
         CVodeSetStopTime(s->mem, o_stop);
         double t = o0;
@@ -185,17 +196,18 @@ int cvode_advance(CvodeSolver *s, ModelData *m, int64_t n_end, double offset_end
                 t = o_stop;
             }
         }
-        const double norm = hypot(y[2], y[3]);
+        model_step_jacobian_apply(m, y[2], y[4], y[3], y[5]);
+        const double ux = y[2] * tx + y[4] * tv, uv = y[3] * tx + y[5] * tv, norm = hypot(ux, uv);
         log_growth += log(norm);
-        y[2] /= norm;
-        y[3] /= norm;
+        tx = ux / norm;
+        tv = uv / norm;
         model_end_piece(m, o_stop);
     }
     m->phase = model_phase_at(m, m->offset);
     m->X = y[0];
     m->V = y[1];
-    m->tan_x = y[2];
-    m->tan_v = y[3];
+    m->tan_x = tx;
+    m->tan_v = tv;
     m->tan_log = log_growth;
     return 0;
 }

@@ -227,10 +227,12 @@ static int region_boundaries(int region, Boundary out[2]) {
     return 2;
 }
 
-static void multiply_tangent(const Mat2 *E, double *tx, double *tv) {
+/* Applies one step's flow matrix to the tangent vector and the step Jacobian. */
+static void multiply_tangent(const Mat2 *E, ModelData *m, double *tx, double *tv) {
     const double x = E->e11 * *tx + E->e12 * *tv, v = E->e21 * *tx + E->e22 * *tv;
     *tx = x;
     *tv = v;
+    model_step_jacobian_apply(m, E->e11, E->e12, E->e21, E->e22);
 }
 
 /* Earliest h in (0, h_hi] where sign (X(h) - level) reaches 0, given it is >= 0 at 0 and < 0 at h_hi. */
@@ -319,7 +321,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                     Mat2 E;
                     const Phase *end = phase_cached(&cache, W * (o + dt) + m->phi);
                     y = advance_state(L, m, y, p0, end, dt, &E);
-                    multiply_tangent(&E, &tx, &tv);
+                    multiply_tangent(&E, m, &tx, &tv);
                     o += dt;
                 }
                 y.x = b->level;
@@ -357,7 +359,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                     yn = advance_state(L, m, y, p0, end, step, &E);
                 }
             }
-            multiply_tangent(&E, &tx, &tv);
+            multiply_tangent(&E, m, &tx, &tv);
             y = yn;
             o = (o_stop - (o + step) <= 4.0 * 2.220446049250313e-16 * T) ? o_stop : o + step;
             if (y.x < m->x_min) m->x_min = y.x;

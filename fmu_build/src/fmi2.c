@@ -48,7 +48,7 @@ typedef struct {
     ModelState state;
 } SavedState;
 
-static const char SERIAL_MAGIC[8] = "SGPAIR02";
+static const char SERIAL_MAGIC[8] = "SGPAIR03";
 
 /* FNV-1a over the payload: a serialized state that was altered is refused
  * instead of being loaded as a plausible-looking wrong state. */
@@ -76,6 +76,10 @@ static const char *saved_state_problem(const SavedState *s) {
     if (!isfinite(m->t_contact) || !isfinite(m->x_min) || !isfinite(m->x_max) || !isfinite(m->tan_x) ||
         !isfinite(m->tan_v) || !isfinite(m->tan_log))
         return "non-finite diagnostics";
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++)
+            if (!isfinite(m->step_jac[i][j])) return "non-finite step Jacobian";
+    if (m->step_jac_exp < -1000000 || m->step_jac_exp > 1000000) return "step Jacobian exponent out of range";
     if (!isfinite(model_time(m))) return "time is not finite";
     return NULL;
 }
@@ -167,6 +171,10 @@ static int get_real(const Instance *c, fmi2ValueReference vr, double *out) {
     case vr_tanX: *out = m->tan_x; return 1;
     case vr_tanV: *out = m->tan_v; return 1;
     case vr_tanLog: *out = m->tan_log; return 1;
+    case vr_dX_dX0: *out = model_step_jacobian(m, 0, 0); return 1;
+    case vr_dX_dV0: *out = model_step_jacobian(m, 0, 1); return 1;
+    case vr_dV_dX0: *out = model_step_jacobian(m, 1, 0); return 1;
+    case vr_dV_dV0: *out = model_step_jacobian(m, 1, 1); return 1;
     default: {
         double *p = real_parameter((ModelData *)m, vr);
         if (!p) return 0;
@@ -190,7 +198,7 @@ static const char *variable_name(fmi2ValueReference vr) {
     static const char *names[N_VALUE_REFERENCES] = {
         "time", "X", "der(X)", "V", "der(V)", "zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi", "rtol",
         "atol", "k", "f", "Fmesh", "Xmin", "Xmax", "tContact", "contact", "solver", "nContact", "nGrazing",
-        "tanX", "tanV", "tanLog"};
+        "tanX", "tanV", "tanLog", "dX_dX0", "dX_dV0", "dV_dX0", "dV_dV0"};
     return vr < N_VALUE_REFERENCES ? names[vr] : "?";
 }
 

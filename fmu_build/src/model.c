@@ -189,4 +189,27 @@ void model_end_piece(ModelData *m, double stop) {
 void model_reset_step_diagnostics(ModelData *m) {
     m->x_min = m->X;
     m->x_max = m->X;
+    m->step_jac[0][0] = m->step_jac[1][1] = 1.0;
+    m->step_jac[0][1] = m->step_jac[1][0] = 0.0;
+    m->step_jac_exp = 0;
+}
+
+void model_step_jacobian_apply(ModelData *m, double e11, double e12, double e21, double e22) {
+    double (*J)[2] = m->step_jac;
+    const double j00 = e11 * J[0][0] + e12 * J[1][0], j01 = e11 * J[0][1] + e12 * J[1][1];
+    const double j10 = e21 * J[0][0] + e22 * J[1][0], j11 = e21 * J[0][1] + e22 * J[1][1];
+    J[0][0] = j00, J[0][1] = j01, J[1][0] = j10, J[1][1] = j11;
+    const double big = fmax(fmax(fabs(j00), fabs(j01)), fmax(fabs(j10), fabs(j11)));
+    /* rescaling by a power of two is exact */
+    if (big > 0x1p+500 || (big < 0x1p-500 && big > 0.0)) {
+        int e;
+        frexp(big, &e);
+        for (int i = 0; i < 2; i++)
+            for (int j = 0; j < 2; j++) J[i][j] = ldexp(J[i][j], -e);
+        m->step_jac_exp += e;
+    }
+}
+
+double model_step_jacobian(const ModelData *m, int row, int col) {
+    return ldexp(m->step_jac[row][col], m->step_jac_exp);
 }

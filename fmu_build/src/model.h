@@ -47,7 +47,11 @@ typedef enum {
     vr_tanX = 25,
     vr_tanV = 26,
     vr_tanLog = 27,
-    N_VALUE_REFERENCES = 28
+    vr_dX_dX0 = 28,
+    vr_dX_dV0 = 29,
+    vr_dV_dX0 = 30,
+    vr_dV_dV0 = 31,
+    N_VALUE_REFERENCES = 32
 } ValueReference;
 
 typedef enum { SOLVER_CVODE = 1, SOLVER_EXACT = 2 } SolverKind;
@@ -73,6 +77,10 @@ typedef struct {
     /* Co-Simulation diagnostics over the last doStep */
     double x_min, x_max;
     double tan_x, tan_v, tan_log;
+    /* Jacobian d(X, V)_end / d(X, V)_start over the last doStep, held as
+     * step_jac * 2^step_jac_exp so that long steps cannot overflow it */
+    double step_jac[2][2];
+    int step_jac_exp;
 } ModelData;
 
 /* Derived constants, recomputed whenever parameters may have changed. */
@@ -114,6 +122,12 @@ double model_begin_piece(ModelData *m, int64_t n_end, double offset_end);
 void model_end_piece(ModelData *m, double stop);
 
 void model_reset_step_diagnostics(ModelData *m);
+/* step_jac <- E step_jac for the flow matrix E of one piece of the step (the
+ * saltation matrices are the identity: the vector field is continuous at
+ * X = +-1 and the stiffness switches are time events). */
+void model_step_jacobian_apply(ModelData *m, double e11, double e12, double e21, double e22);
+/* Entry (row, col) of the step Jacobian, 0 = X, 1 = V. */
+double model_step_jacobian(const ModelData *m, int row, int col);
 void model_note_contact_change(ModelData *m, int new_region, double offset);
 
 #endif
