@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-APT_PACKAGES := gcc make zip libsundials-dev python3-venv libtbb12
+APT_PACKAGES := gcc make zip libsundials-dev python3-venv libtbb12 valgrind
 
 # Each mk/*.mk fragment owns one part of the build; a fragment adds its checks
 # to TEST_PREREQUISITES so that `make test` runs them before pytest.
