@@ -1,23 +1,29 @@
-# The FMUs: C sources in fmu_build/, built with gcc against the FMI headers shipped in fmpy
-# and Debian's SUNDIALS (static, position-independent).
+# The FMUs: every folder fmu_build/<Model>/ with a modelDescription.xml is one
+# model, built with the generic FMI plumbing of fmu_build/common/ into
+# build/<Model>.fmu (binary with Debian's SUNDIALS 6.x CVODE linked statically
+# and position-independent, the C sources, the documentation).
 
 LIBDIR := /usr/lib/x86_64-linux-gnu
 SUNDIALS_STATIC := $(addprefix $(LIBDIR)/libsundials_,cvode.a sunlinsoldense.a sunmatrixdense.a sunnonlinsolnewton.a nvecserial.a)
-CFLAGS := -std=c11 -D_GNU_SOURCE -O2 -fPIC -fvisibility=hidden -Wall -Wextra -Werror
-FMU_SOURCES := $(wildcard fmu_build/src/*.c)
-FMU_HEADERS := $(wildcard fmu_build/src/*.h)
-FMU := build/SpurGearPair.fmu
+FMU_COMMON := fmu_build/common
+FMU_COMMON_FILES := $(wildcard $(FMU_COMMON)/*.c $(FMU_COMMON)/*.h)
+FMU_CFLAGS := -std=c11 -O2 -fPIC -fvisibility=hidden -Wall -Wextra -Werror -DFMU_WITH_CVODE
+FMUS := $(patsubst fmu_build/%/modelDescription.xml,%,$(wildcard fmu_build/*/modelDescription.xml))
+FMU_FILES := $(FMUS:%=build/%.fmu)
 
-fmu: $(FMU)
+# All C files of a model's FMU (its folder and the common plumbing): $(call fmu_c_sources,Model)
+fmu_c_sources = $(wildcard fmu_build/$(1)/*.c) $(wildcard $(FMU_COMMON)/*.c)
 
-$(FMU): $(FMU_SOURCES) $(FMU_HEADERS) fmu_build/modelDescription.xml fmu_build/documentation/index.html $(STAMP)
-	@rm -rf build/fmu && mkdir -p build/fmu/binaries/linux64 build/fmu/sources build/fmu/documentation
-	gcc $(CFLAGS) -I"$$($(PY) -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')" \
-	  -shared -o build/fmu/binaries/linux64/SpurGearPair.so $(FMU_SOURCES) \
-	  -Wl,--exclude-libs,ALL -Wl,--no-undefined $(SUNDIALS_STATIC) -lm
-	cp fmu_build/modelDescription.xml build/fmu/
-	cp $(FMU_SOURCES) $(FMU_HEADERS) build/fmu/sources/
-	cp fmu_build/documentation/* build/fmu/documentation/
-	cd build/fmu && rm -f ../SpurGearPair.fmu && zip -q -r ../SpurGearPair.fmu modelDescription.xml binaries sources documentation
+fmu: $(FMU_FILES)
+
+.SECONDEXPANSION:
+build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/*) \
+             fmu_build/%/modelDescription.xml $(FMU_COMMON_FILES) mk/fmu.mk
+	@rm -rf build/$*.dir && mkdir -p build/$*.dir/binaries/linux64 build/$*.dir/sources build/$*.dir/documentation
+	gcc $(FMU_CFLAGS) -Ifmu_build/$* -I$(FMU_COMMON) -shared -o build/$*.dir/binaries/linux64/$*.so \
+	  $(call fmu_c_sources,$*) -Wl,--exclude-libs,ALL -Wl,--no-undefined $(SUNDIALS_STATIC) -lm
+	cp fmu_build/$*/modelDescription.xml build/$*.dir/
+	cp fmu_build/$*/*.c fmu_build/$*/*.h $(FMU_COMMON_FILES) build/$*.dir/sources/
+	cp fmu_build/$*/documentation/* build/$*.dir/documentation/
+	cd build/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation
 	@echo "built $@"
-

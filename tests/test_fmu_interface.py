@@ -111,7 +111,10 @@ def test_zip_layout(fmu_path):
     assert SO_MEMBER in names
     sources = {n for n in names if n.startswith("sources/") and not n.endswith("/")}
     docs = {n for n in names if n.startswith("documentation/") and not n.endswith("/")}
-    assert {"sources/fmi2.c", "sources/model.c", "sources/model.h"} <= sources, sorted(sources)
+    # the generic plumbing, the model's own files and the FMI headers a third party compiles against
+    assert {"sources/fmi2Functions.c", "sources/model_api.h", "sources/model.c", "sources/config.h",
+            "sources/fmi2Functions.h", "sources/fmi2FunctionTypes.h", "sources/fmi2TypesPlatform.h"} <= sources, \
+        sorted(sources)
     assert "documentation/index.html" in docs, sorted(docs)
 
 

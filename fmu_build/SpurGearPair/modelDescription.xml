@@ -4,7 +4,7 @@
   modelName="SpurGearPair"
   guid="{6c1f0d2e-8a4b-4f5e-9b7a-2388099c6c0c}"
   description="Dimensionless spur-gear pair with backlash and rectangular time-varying mesh stiffness: X'' + 2 zeta X' + k(tau) f(X) = Fm + Fah Omega^2 sin(Omega tau + phi)"
-  generationTool="hand-written (fmu_build/)"
+  generationTool="hand-written (fmu_build/common + fmu_build/SpurGearPair)"
   variableNamingConvention="structured"
   numberOfEventIndicators="2">
 
@@ -16,10 +16,11 @@
     providesDirectionalDerivative="true"
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
+      <File name="fmi2Functions.c"/>
+      <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="exact.c"/>
-      <File name="cvode_cs.c"/>
-      <File name="fmi2.c"/>
+      <File name="cvode_step.c"/>
     </SourceFiles>
   </ModelExchange>
 
@@ -35,10 +36,11 @@
     providesDirectionalDerivative="true"
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
+      <File name="fmi2Functions.c"/>
+      <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="exact.c"/>
-      <File name="cvode_cs.c"/>
-      <File name="fmi2.c"/>
+      <File name="cvode_step.c"/>
     </SourceFiles>
   </CoSimulation>
 

@@ -1,0 +1,85 @@
+/* SpurGearPair: dimensionless spur-gear pair with backlash and rectangular
+ * mesh stiffness (seed study, "Dynamic Modeling"):
+ *   X'' + 2 zeta X' + k(tau) f(X) = Fm + Fah Omega^2 sin(Omega tau + phi)
+ * f is the backlash dead zone, k is 1+a on the first (eps-1) fraction of each
+ * mesh period T = 2 pi / Omega and 1-b on the rest.
+ *
+ * This file is the model's half of fmu_build/common/model_api.h: identity,
+ * sizes, value references and the model data. */
+#ifndef SPURGEAR_CONFIG_H
+#define SPURGEAR_CONFIG_H
+
+#include <stdint.h>
+
+#define MODEL_IDENTIFIER SpurGearPair
+#define MODEL_IDENTIFIER_STRING "SpurGearPair"
+#define MODEL_GUID "{6c1f0d2e-8a4b-4f5e-9b7a-2388099c6c0c}"
+#define N_STATES 2
+#define N_EVENT_INDICATORS 2
+#define MODEL_PARTIALS "unknowns are der(X), der(V), k, f, Fmesh; knowns X, V"
+
+typedef enum {
+    vr_time = 0,
+    vr_X = 1,
+    vr_der_X = 2,
+    vr_V = 3,
+    vr_der_V = 4,
+    vr_zeta = 5,
+    vr_Omega = 6,
+    vr_Fm = 7,
+    vr_Fah = 8,
+    vr_a = 9,
+    vr_b = 10,
+    vr_eps = 11,
+    vr_phi = 12,
+    vr_rtol = 13,
+    vr_atol = 14,
+    vr_k = 15,
+    vr_f = 16,
+    vr_Fmesh = 17,
+    vr_Xmin = 18,
+    vr_Xmax = 19,
+    vr_tContact = 20,
+    vr_contact = 21,
+    vr_solver = 22,
+    vr_nContact = 23,
+    vr_nGrazing = 24,
+    vr_tanX = 25,
+    vr_tanV = 26,
+    vr_tanLog = 27,
+    vr_dX_dX0 = 28,
+    vr_dX_dV0 = 29,
+    vr_dV_dX0 = 30,
+    vr_dV_dV0 = 31,
+    N_VALUE_REFERENCES = 32
+} ValueReference;
+
+typedef enum { SOLVER_CVODE = 1, SOLVER_EXACT = 2 } SolverKind;
+
+/* Stiffness phase within a mesh period. */
+typedef enum { PHASE_DOUBLE = 0, PHASE_SINGLE = 1 } StiffnessPhase;
+
+/* The model data, FIELD(type, name, array dimensions): every member is part
+ * of the FMU state. */
+#define MODEL_FIELDS(FIELD)                                                                         \
+    /* parameters */                                                                                \
+    FIELD(double, zeta, ) FIELD(double, Omega, ) FIELD(double, Fm, ) FIELD(double, Fah, )          \
+    FIELD(double, a, ) FIELD(double, b, ) FIELD(double, eps, ) FIELD(double, phi, )                 \
+    FIELD(double, rtol, ) FIELD(double, atol, )                                                     \
+    FIELD(int, solver, )                                                                            \
+    /* continuous states */                                                                         \
+    FIELD(double, X, ) FIELD(double, V, )                                                           \
+    /* time as whole mesh periods plus an offset in [0, T): keeps the forcing                       \
+     * phase and the switch times exact over millions of periods */                                 \
+    FIELD(int64_t, period_index, ) FIELD(double, offset, )                                          \
+    /* discrete states: stiffness phase, contact region the right-hand side                         \
+     * is evaluated in (+1 drive side, 0 separated, -1 back side), counters */                      \
+    FIELD(int, phase, ) FIELD(int, contact, ) FIELD(int, n_contact, ) FIELD(int, n_grazing, )       \
+    FIELD(double, t_contact, )                                                                      \
+    /* Co-Simulation diagnostics over the last doStep: extremes, the unit                           \
+     * tangent vector of the flow and its log growth, and the Jacobian                              \
+     * d(X, V)_end / d(X, V)_start held as step_jac * 2^step_jac_exp */                             \
+    FIELD(double, x_min, ) FIELD(double, x_max, ) FIELD(double, tan_x, ) FIELD(double, tan_v, )     \
+    FIELD(double, tan_log, ) FIELD(double, step_jac, [2][2]) FIELD(int, step_jac_exp, )
+
+#endif

@@ -1,0 +1,444 @@
+/* Exact piecewise-linear integrator.
+ *
+ * In a contact region r (+1 drive side, 0 separated, -1 back side) and a
+ * stiffness phase the equation is
+ *     X'' + 2 zeta X' + kappa X = c0 + A sin(theta),  theta = Omega tau + phi,
+ * with kappa = k (0 when separated), c0 = Fm + kappa r, A = Fah Omega^2.
+ * Its solution from a point y0 over a local time h is
+ *     y(h) = E(h) (y0 - yp(0)) + yp(h),   E(h) = exp(M h),
+ * for a particular solution yp. Boundaries X = +-1 and turning points V = 0
+ * are approached by "safe steps": a step over which a lower bound of
+ * g = sign (X - level) (or of sign V) provably stays positive, so no pair of
+ * crossings can hide inside a step. Two lower bounds are used, and the longer
+ * of the two certified steps is taken:
+ *   - g + g' s - B2 s^2 / 2 with B2 >= |g''| over the piece (robust far away);
+ *   - g + g' s - (max(-g'', 0) + B3 c) s^2 / 2, valid on [0, c] because
+ *     g''(t) >= g''(0) - B3 t there (B3 >= |g'''|). It uses the true
+ *     curvature, so the steps converge cubically onto a crossing instead of
+ *     quadratically: about 4 steps per crossing or turning point, not 6.
+ *
+ * Cost: each step needs the forcing phase's sine and cosine at its end, which
+ * are kept and reused at the start of the next step, and one exponential and
+ * (in contact) one sine-cosine pair for the homogeneous flow. */
+#include "exact.h"
+
+#include <math.h>
+#include <stdio.h>
+
+typedef struct {
+    double x, v;
+} State;
+
+typedef struct {
+    double e11, e12, e21, e22;
+} Mat2;
+
+/* Sine and cosine of the forcing phase theta at one instant. */
+typedef struct {
+    double theta, sn, cs;
+} Phase;
+
+enum { MAX_BISECTIONS = 200 };
+
+/* Contact within this distance of X = +-1 is contact. */
+static const double TOL_CONTACT = 1e-13;
+/* |V| below this counts as a turning point for the extremes. */
+static const double TOL_TURN = 1e-9;
+/* Motion of X below this within a step cannot change its extremes. */
+static const double TOL_EXTREME = 1e-15;
+/* Largest B2 dt^2 of a Newton step onto a boundary (twice the X error it may leave). */
+static const double SNAP_TOL = 1e-16;
+/* Distance from the boundary after which a grazing can be counted again. */
+static const double GRAZE_REARM = 1e-9;
+
+void exact_setup(ExactSolver *s, const ModelData *m) {
+    const double W = m->Omega, A = m->Fah * W * W, zeta = m->zeta;
+    for (int p = 0; p < 2; p++) {
+        const double k = gear_mesh_stiffness(m, (StiffnessPhase)p);
+        for (int r = -1; r <= 1; r++) {
+            LinearPiece *L = &s->piece[p][r + 1];
+            L->kappa = r != 0 ? k : 0.0;
+            L->c0 = m->Fm + L->kappa * r;
+            const double detune = L->kappa - W * W, damp = 2.0 * zeta * W;
+            const double D = detune * detune + damp * damp;
+            if (D > 0.0) {
+                L->P = A * detune / D;
+                L->Q = -A * damp / D;
+                L->resonance = 0.0;
+            } else {
+                L->P = L->Q = 0.0;
+                L->resonance = -A / (2.0 * W);
+            }
+            L->amp = hypot(L->P, L->Q);
+            const double mu2 = zeta * zeta - L->kappa;
+            L->underdamped = mu2 < 0.0;
+            L->w = L->underdamped ? sqrt(-mu2) : 0.0;
+            L->mu = L->underdamped ? 0.0 : sqrt(mu2);
+        }
+    }
+}
+
+static Phase phase_at(double theta) {
+    const Phase p = {theta, sin(theta), cos(theta)};
+    return p;
+}
+
+/* The phase at 'theta', reusing the last evaluation when it was at the same
+ * instant (the end of the previous step is the start of the next). */
+static const Phase *phase_cached(Phase *cache, double theta) {
+    if (cache->theta != theta) *cache = phase_at(theta);
+    return cache;
+}
+
+/* Periodic part of the particular solution at local time h, phase ph. */
+static State periodic_particular(const LinearPiece *L, double W, const Phase *ph, double h) {
+    State y;
+    if (L->resonance == 0.0) {
+        y.x = L->P * ph->sn + L->Q * ph->cs;
+        y.v = W * (L->P * ph->cs - L->Q * ph->sn);
+    } else {
+        y.x = L->resonance * h * ph->cs;
+        y.v = L->resonance * (ph->cs - W * h * ph->sn);
+    }
+    return y;
+}
+
+/* Particular solution at the start of a piece (local time 0). In free flight
+ * the constant force's part starts at rest at 0, so only contact adds to it. */
+static State particular_start(const LinearPiece *L, double W, const Phase *ph) {
+    State y = periodic_particular(L, W, ph, 0.0);
+    if (L->kappa > 0.0) y.x += L->c0 / L->kappa;
+    return y;
+}
+
+/* State after local time h from y0 (p0 = particular at the start); 'end' is
+ * the phase at the end, which the caller keeps for the next step. */
+static State advance_state(const LinearPiece *L, const ModelData *m, State y0, State p0, const Phase *end,
+                           double h, Mat2 *E) {
+    const double zeta = m->zeta;
+    State p1 = periodic_particular(L, m->Omega, end, h);
+    if (L->kappa == 0.0) {
+        /* free flight, X'' + 2 zeta X' = c0 + ...: one expm1 gives the flow
+         * and the constant force's response, phi1 = expm1(z)/z and
+         * phi2 = (expm1(z) - z)/z^2 with z = -2 zeta h */
+        const double z = -2.0 * zeta * h, em = expm1(z);
+        const double f1 = z == 0.0 ? 1.0 : em / z;
+        const double f2 = fabs(z) < 1e-2
+                              ? 0.5 + z * (1.0 / 6 + z * (1.0 / 24 + z * (1.0 / 120 + z * (1.0 / 720 + z / 5040))))
+                              : (em - z) / (z * z);
+        p1.x += L->c0 * h * h * f2;
+        p1.v += L->c0 * h * f1;
+        *E = (Mat2){1.0, h * f1, 0.0, 1.0 + em};
+    } else {
+        p1.x += L->c0 / L->kappa;
+        double eC, eS;
+        if (L->underdamped) {
+            const double d = exp(-zeta * h);
+            const double wh = L->w * h;
+            eC = d * cos(wh);
+            eS = d * sin(wh) / L->w;
+        } else {
+            /* written with decaying exponentials only, so large damping cannot overflow */
+            const double lo = exp(-(L->mu + zeta) * h), z = 2.0 * L->mu * h;
+            eC = 0.5 * (exp((L->mu - zeta) * h) + lo);
+            eS = lo * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+        }
+        *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
+    }
+    const double hx = y0.x - p0.x, hv = y0.v - p0.v;
+    const State y = {E->e11 * hx + E->e12 * hv + p1.x, E->e21 * hx + E->e22 * hv + p1.v};
+    return y;
+}
+
+static State apply_generator(const LinearPiece *L, double zeta, State y) {
+    const State r = {y.v, -L->kappa * y.x - 2.0 * zeta * y.v};
+    return r;
+}
+
+/* Bounds b[n] on |d^n X / dt^n|, n = 2, 3, 4, over [0, H] from the current
+ * point; yh0 is the homogeneous part (state minus particular). Each
+ * derivative of the homogeneous part is itself a homogeneous solution, whose
+ * magnitude is at most |x0| + |zeta x0 + v0| min(t, 1/w). */
+static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double b[5]) {
+    const double zeta = m->zeta, W = m->Omega;
+    double smax = H;
+    if (L->underdamped && 1.0 / L->w < smax) smax = 1.0 / L->w;
+    State z = apply_generator(L, zeta, yh0);
+    double Wn = W, decay = 1.0; /* W^n, (2 zeta)^(n-2) */
+    for (int n = 2; n <= 4; n++) {
+        z = apply_generator(L, zeta, z);
+        Wn *= W;
+        double hn = fabs(z.x) + smax * fabs(zeta * z.x + z.v);
+        if (L->resonance == 0.0)
+            hn += Wn * L->amp;
+        else /* n-th derivative of h cos(theta): at most n W^(n-1) + W^n h */
+            hn += fabs(L->resonance) * (n * Wn / W + Wn * H);
+        if (L->kappa == 0.0) /* the constant force's response: c0 (-2 zeta)^(n-2) exp(-2 zeta t) */
+            hn += fabs(L->c0) * decay;
+        decay *= 2.0 * zeta;
+        /* a relative margin covers rounding in the bound itself */
+        b[n] = hn * (1.0 + 1e-10) + 1e-300;
+    }
+}
+
+/* Largest s such that g + gd s - B s^2 / 2 stays positive on [0, s) (B > 0). */
+static double safe_step(double g, double gd, double B) {
+    if (g <= 0.0) g = 0.0;
+    const double disc = sqrt(gd * gd + 2.0 * B * g);
+    if (gd >= 0.0) return (gd + disc) / B;
+    return disc - gd > 0.0 ? 2.0 * g / (disc - gd) : 0.0;
+}
+
+/* A step in (0, cap] over which g stays positive, given g, g', g'' at the
+ * start, B2 >= |g''| and B3 >= |g'''| up to 'cap' (see the header comment).
+ * 'margin' covers rounding in gdd. */
+static double certified_step(double g, double gd, double gdd, double B2, double B3, double cap, double margin) {
+    /* most boundaries are far: the whole of 'cap' is safe, no roots needed */
+    if (g + (gd < 0.0 ? gd : 0.0) * cap - 0.5 * B2 * cap * cap > 0.0) return cap;
+    const double far = safe_step(g, gd, B2);
+    const double curv = (gdd < 0.0 ? -gdd : 0.0) + margin;
+    double c = safe_step(g, gd, curv); /* root of the local parabola */
+    if (c > cap) c = cap;
+    double near = safe_step(g, gd, curv + B3 * c);
+    if (near > c) near = c;
+    const double best = far > near ? far : near;
+    return best < cap ? best : cap;
+}
+
+/* A boundary X = level of a region, oriented so that g = sign (X - level) > 0 inside. */
+typedef struct {
+    double level, sign;
+    int target_region;
+} Boundary;
+
+static Boundary boundary(int level, double sign) {
+    /* g = sign (X - level) falls through 0 as X moves in direction -sign */
+    return (Boundary){(double)level, sign, gear_region_entered(level, sign > 0.0 ? -1 : 1)};
+}
+
+static int region_boundaries(int region, Boundary out[2]) {
+    if (region > 0) {
+        out[0] = boundary(1, 1.0);
+        return 1;
+    }
+    if (region < 0) {
+        out[0] = boundary(-1, -1.0);
+        return 1;
+    }
+    out[0] = boundary(1, -1.0);
+    out[1] = boundary(-1, 1.0);
+    return 2;
+}
+
+
+
+/* Earliest h in (0, h_hi] where sign (X(h) - level) reaches 0, given it is >= 0 at 0 and < 0 at h_hi. */
+static double locate_crossing(const LinearPiece *L, const ModelData *m, double o, State y0, State p0,
+                              const Boundary *bd, double h_hi) {
+    double lo = 0.0, hi = h_hi;
+    Mat2 E;
+    for (int i = 0; i < MAX_BISECTIONS && hi - lo > 0.0; i++) {
+        const double mid = 0.5 * (lo + hi);
+        if (mid <= lo || mid >= hi) break;
+        const Phase end = phase_at(m->Omega * (o + mid) + m->phi);
+        const State y = advance_state(L, m, y0, p0, &end, mid, &E);
+        if (bd->sign * (y.x - bd->level) >= 0.0)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    return hi;
+}
+
+/* The walk through one doStep: the state, its tangent vector, and what
+ * carries over from one sub-step to the next. */
+typedef struct {
+    const ExactSolver *s;
+    ModelData *m;
+    double T, W, A, zeta, min_step;
+    State y;
+    double tx, tv, log_growth;
+    int armed[2]; /* a grazing of level +1 / -1 may be counted */
+    Phase cache;  /* forcing phase at the last sub-step's end */
+} Walk;
+
+/* The current point of a piece: its linear system, what is left of the piece,
+ * the particular solution and acceleration there, the region's boundaries and
+ * the derivative bounds over the rest of the piece. */
+typedef struct {
+    const LinearPiece *L;
+    double o, H;
+    const Phase *ph;
+    State p0;
+    double acc;
+    Boundary bd[2];
+    int nb;
+    double bnd[5];
+} Point;
+
+static int *armed_flag(Walk *w, const Boundary *b) { return &w->armed[b->level > 0 ? 0 : 1]; }
+
+static void point_at(Walk *w, double o, double o_stop, Point *p) {
+    const ModelData *m = w->m;
+    p->L = &w->s->piece[m->phase][m->contact + 1];
+    p->o = o;
+    p->H = o_stop - o;
+    p->ph = phase_cached(&w->cache, w->W * o + m->phi);
+    p->p0 = particular_start(p->L, w->W, p->ph);
+    p->acc = p->L->c0 + w->A * p->ph->sn - p->L->kappa * w->y.x - 2.0 * w->zeta * w->y.v;
+    p->nb = region_boundaries(m->contact, p->bd);
+    derivative_bounds(p->L, m, (State){w->y.x - p->p0.x, w->y.v - p->p0.v}, p->H, p->bnd);
+}
+
+/* Applies one sub-step's flow matrix to the tangent vector and the step Jacobian. */
+static void apply_flow(Walk *w, const Mat2 *E) {
+    const double x = E->e11 * w->tx + E->e12 * w->tv, v = E->e21 * w->tx + E->e22 * w->tv;
+    w->tx = x;
+    w->tv = v;
+    gear_step_jacobian_apply(w->m, E->e11, E->e12, E->e21, E->e22);
+}
+
+/* Crossing search at the current point: the index of the boundary the
+ * motion crosses now (within one certain Newton step or at the boundary
+ * itself), or -1. Counts grazings (touching a boundary without crossing). */
+static int search_crossing(Walk *w, const Point *p) {
+    for (int j = 0; j < p->nb; j++) {
+        const Boundary *b = &p->bd[j];
+        const double g = b->sign * (w->y.x - b->level), gd = b->sign * w->y.v, gdd = b->sign * p->acc;
+        int *arm = armed_flag(w, b);
+        if (g > GRAZE_REARM) *arm = 1;
+        /* Close to a transversal crossing, one Newton step lands on it: with
+         * g' < 0 and g'^2 > 2 B2 g, g stays decreasing until it has crossed,
+         * so the crossing is certain and the first one, and the step
+         * dt = g / -g' misses it by at most B2 dt^2 / 2 <= SNAP_TOL / 2 in X.
+         * Without this the safe steps would creep on, below the minimum step. */
+        const double B2 = p->bnd[2];
+        const int newton = g > 0.0 && gd < 0.0 && g <= -gd * p->H && gd * gd > 2.0 * B2 * g &&
+                           B2 * g * g <= SNAP_TOL * gd * gd;
+        if (newton) return j;
+        if (g > TOL_CONTACT) continue;
+        /* at the boundary: it is a crossing if the local parabola leaves the region */
+        if (gd < 0.0 ? (gdd <= 0.0 || gd * gd > 2.0 * gdd * g) : gdd < 0.0 && gd == 0.0) return j;
+        if (*arm) {
+            w->m->n_grazing++;
+            *arm = 0;
+        }
+    }
+    return -1;
+}
+
+/* Moves onto the crossed boundary (one Newton step, or none at it) and
+ * enters the region beyond; returns the new offset. */
+static double take_crossing(Walk *w, const Point *p, const Boundary *b) {
+    const double g = b->sign * (w->y.x - b->level), gd = b->sign * w->y.v;
+    double o = p->o, dt = gd < 0.0 && g > 0.0 ? g / -gd : 0.0;
+    if (dt > p->H) dt = p->H;
+    if (dt > 0.0) {
+        Mat2 E;
+        const Phase *end = phase_cached(&w->cache, w->W * (o + dt) + w->m->phi);
+        w->y = advance_state(p->L, w->m, w->y, p->p0, end, dt, &E);
+        apply_flow(w, &E);
+        o += dt;
+    }
+    w->y.x = b->level;
+    gear_note_contact_change(w->m, b->target_region, o);
+    *armed_flag(w, b) = 0;
+    return o;
+}
+
+/* Step sizing: the longest step over which no boundary can be crossed (and,
+ * where X moves at all, no turning point passed), at least the minimum step. */
+static double step_size(const Walk *w, const Point *p) {
+    const LinearPiece *L = p->L;
+    const State y = w->y;
+    const double acc = p->acc, *bnd = p->bnd;
+    const double jerk = w->A * w->W * p->ph->cs - L->kappa * y.v - 2.0 * w->zeta * acc;
+    /* rounding in acc and jerk, relative to the size of their terms */
+    const double margin2 = 1e-12 * bnd[2], margin3 = 1e-12 * bnd[3];
+    double step = p->H;
+    for (int j = 0; j < p->nb; j++) {
+        const double sg = p->bd[j].sign;
+        step = certified_step(sg * (y.x - p->bd[j].level), sg * y.v, sg * acc, bnd[2], bnd[3], step, margin2);
+    }
+    /* turning points, so that the extremes over a step are exact; moot
+     * where X cannot move by TOL_EXTREME over the step (e.g. at rest,
+     * where no step away from V = 0 could be certified) */
+    if (fabs(y.v) * step + 0.5 * bnd[2] * step * step > TOL_EXTREME) {
+        const double vsign = fabs(y.v) > TOL_TURN ? (y.v > 0.0 ? 1.0 : -1.0) : (acc >= 0.0 ? 1.0 : -1.0);
+        const double gv = vsign * y.v > 0.0 ? vsign * y.v : 0.0;
+        step = certified_step(gv, vsign * acc, vsign * jerk, bnd[3], bnd[4], step, margin3);
+    }
+    if (step < w->min_step) step = fmin(w->min_step, p->H);
+    return step;
+}
+
+/* Stepping: advances by 'step' (shortened onto a boundary that a forced
+ * minimum step jumped), updates the tangent, extremes and Jacobian; returns
+ * the new offset. */
+static double take_step(Walk *w, const Point *p, double step, double o_stop) {
+    ModelData *m = w->m;
+    const double o = p->o;
+    Mat2 E;
+    const Phase *end = phase_cached(&w->cache, w->W * (o + step) + m->phi);
+    State yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
+    for (int j = 0; j < p->nb; j++) {
+        if (p->bd[j].sign * (yn.x - p->bd[j].level) < -TOL_CONTACT) {
+            /* only a forced minimum step can jump a boundary: find where */
+            step = locate_crossing(p->L, m, o, w->y, p->p0, &p->bd[j], step);
+            end = phase_cached(&w->cache, w->W * (o + step) + m->phi);
+            yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
+        }
+    }
+    apply_flow(w, &E);
+    w->y = yn;
+    if (yn.x < m->x_min) m->x_min = yn.x;
+    if (yn.x > m->x_max) m->x_max = yn.x;
+    const double norm2 = w->tx * w->tx + w->tv * w->tv;
+    if (norm2 > 1e200 || norm2 < 1e-200) {
+        const double norm = sqrt(norm2);
+        w->log_growth += log(norm);
+        w->tx /= norm;
+        w->tv /= norm;
+    }
+    return (o_stop - (o + step) <= 4.0 * 2.220446049250313e-16 * w->T) ? o_stop : o + step;
+}
+
+int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
+    Walk w = {.s = s, .m = m, .T = gear_period(m), .W = m->Omega, .zeta = m->zeta,
+              .y = {m->X, m->V}, .tx = m->tan_x, .tv = m->tan_v, .log_growth = 0.0,
+              .cache = {NAN, 0.0, 0.0}}; /* NaN never equals a phase */
+    w.A = m->Fah * w.W * w.W;
+    w.min_step = 1e-10 * w.T;
+    w.armed[0] = fabs(w.y.x - 1.0) > TOL_CONTACT;
+    w.armed[1] = fabs(w.y.x + 1.0) > TOL_CONTACT;
+    const int64_t periods = n_end - m->period_index + 1;
+    long long budget = 100000LL + 20000LL * (periods > 0 ? periods : 1);
+
+    while (gear_before(m, n_end, offset_end)) {
+        const double o_stop = gear_begin_piece(m, n_end, offset_end);
+        double o = m->offset;
+        while (o < o_stop) {
+            if (--budget < 0) {
+                snprintf(msg, (size_t)len, "exact solver made no progress at tau = %.17g (X = %.17g, V = %.17g)",
+                         (double)m->period_index * w.T + o, w.y.x, w.y.v);
+                return 1;
+            }
+            Point p;
+            point_at(&w, o, o_stop, &p);
+            const int crossed = search_crossing(&w, &p);
+            if (crossed >= 0)
+                o = take_crossing(&w, &p, &p.bd[crossed]);
+            else
+                o = take_step(&w, &p, step_size(&w, &p), o_stop);
+        }
+        gear_end_piece(m, o_stop);
+    }
+    m->phase = gear_phase_at(m, m->offset);
+    m->X = w.y.x;
+    m->V = w.y.v;
+    const double norm = hypot(w.tx, w.tv);
+    m->tan_log = w.log_growth + log(norm);
+    m->tan_x = w.tx / norm;
+    m->tan_v = w.tv / norm;
+    return 0;
+}

@@ -1,0 +1,414 @@
+/* SpurGearPair: variable table, equations, events, outputs, partial
+ * derivatives and the Co-Simulation step (the model's side of model_api.h). */
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "cvode_driver.h"
+#include "exact.h"
+#include "gear_model.h"
+
+static const double TWO_PI = 6.283185307179586476925286766559;
+
+#define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
+#define REAL_COMPUTED(name) {name, VAR_REAL, ACCESS_READ, VAR_COMPUTED}
+#define REAL_OUTPUT(name, field) {name, VAR_REAL, ACCESS_READ, VAR_AT(field)}
+#define INTEGER_OUTPUT(name, field) {name, VAR_INTEGER, ACCESS_READ, VAR_AT(field)}
+
+const ModelVariable model_variables[N_VALUE_REFERENCES] = {
+    [vr_time] = REAL_COMPUTED("time"),
+    [vr_X] = REAL_PARAMETER(X), /* a state; its start value is settable before initialization ends */
+    [vr_der_X] = REAL_COMPUTED("der(X)"),
+    [vr_V] = REAL_PARAMETER(V),
+    [vr_der_V] = REAL_COMPUTED("der(V)"),
+    [vr_zeta] = REAL_PARAMETER(zeta),
+    [vr_Omega] = REAL_PARAMETER(Omega),
+    [vr_Fm] = REAL_PARAMETER(Fm),
+    [vr_Fah] = REAL_PARAMETER(Fah),
+    [vr_a] = REAL_PARAMETER(a),
+    [vr_b] = REAL_PARAMETER(b),
+    [vr_eps] = REAL_PARAMETER(eps),
+    [vr_phi] = REAL_PARAMETER(phi),
+    [vr_rtol] = REAL_PARAMETER(rtol),
+    [vr_atol] = REAL_PARAMETER(atol),
+    [vr_k] = REAL_COMPUTED("k"),
+    [vr_f] = REAL_COMPUTED("f"),
+    [vr_Fmesh] = REAL_COMPUTED("Fmesh"),
+    [vr_Xmin] = REAL_COMPUTED("Xmin"),
+    [vr_Xmax] = REAL_COMPUTED("Xmax"),
+    [vr_tContact] = REAL_OUTPUT("tContact", t_contact),
+    [vr_contact] = INTEGER_OUTPUT("contact", contact),
+    [vr_solver] = {"solver", VAR_INTEGER, ACCESS_BEFORE_INIT, VAR_AT(solver)},
+    [vr_nContact] = INTEGER_OUTPUT("nContact", n_contact),
+    [vr_nGrazing] = INTEGER_OUTPUT("nGrazing", n_grazing),
+    [vr_tanX] = REAL_OUTPUT("tanX", tan_x),
+    [vr_tanV] = REAL_OUTPUT("tanV", tan_v),
+    [vr_tanLog] = REAL_OUTPUT("tanLog", tan_log),
+    [vr_dX_dX0] = REAL_COMPUTED("dX_dX0"),
+    [vr_dX_dV0] = REAL_COMPUTED("dX_dV0"),
+    [vr_dV_dX0] = REAL_COMPUTED("dV_dX0"),
+    [vr_dV_dV0] = REAL_COMPUTED("dV_dV0"),
+};
+
+/* ------------------------------------------------------------- equations */
+
+double gear_period(const ModelData *m) { return TWO_PI / m->Omega; }
+
+double gear_switch_offset(const ModelData *m) { return (m->eps - 1.0) * gear_period(m); }
+
+double gear_mesh_stiffness(const ModelData *m, StiffnessPhase phase) {
+    return phase == PHASE_DOUBLE ? 1.0 + m->a : 1.0 - m->b;
+}
+
+double gear_dead_zone(double x, int region) {
+    if (region > 0) return x - 1.0;
+    if (region < 0) return x + 1.0;
+    return 0.0;
+}
+
+int gear_region_of(double x) { return x > 1.0 ? 1 : (x < -1.0 ? -1 : 0); }
+
+int gear_region_entered(int level, int direction) {
+    if (level > 0) return direction > 0 ? 1 : 0;
+    return direction < 0 ? -1 : 0;
+}
+
+double gear_forcing(const ModelData *m, double offset) {
+    return m->Fm + m->Fah * m->Omega * m->Omega * sin(m->Omega * offset + m->phi);
+}
+
+void gear_derivatives(const ModelData *m, double offset, double x, double v, int region, StiffnessPhase phase,
+                      double *dx, double *dv) {
+    *dx = v;
+    *dv = gear_forcing(m, offset) - gear_mesh_stiffness(m, phase) * gear_dead_zone(x, region) - 2.0 * m->zeta * v;
+}
+
+void gear_jacobian(const ModelData *m, int region, StiffnessPhase phase, double jac[2][2]) {
+    jac[0][0] = 0.0;
+    jac[0][1] = 1.0;
+    jac[1][0] = region != 0 ? -gear_mesh_stiffness(m, phase) : 0.0;
+    jac[1][1] = -2.0 * m->zeta;
+}
+
+StiffnessPhase gear_phase_at(const ModelData *m, double offset) {
+    return offset < gear_switch_offset(m) ? PHASE_DOUBLE : PHASE_SINGLE;
+}
+
+double gear_next_switch(const ModelData *m, double offset) {
+    const double s = gear_switch_offset(m);
+    return offset < s ? s : gear_period(m);
+}
+
+/* ------------------------------------------------------------------ time */
+
+double model_get_time(const ModelData *m) { return (double)m->period_index * gear_period(m) + m->offset; }
+
+/* Relative slack under which a time counts as lying on a period boundary or a
+ * switch: importers accumulate communication points, so they arrive a few
+ * ulps off the exact event times. */
+static double time_slack(const ModelData *m, double time) {
+    return 16.0 * DBL_EPSILON * fmax(fabs(time), gear_period(m));
+}
+
+void model_set_time(ModelData *m, double time) {
+    const double T = gear_period(m);
+    double n = floor(time / T);
+    double offset = time - n * T;
+    const double slack = time_slack(m, time);
+    if (offset >= T - slack) {
+        n += 1.0;
+        offset = 0.0;
+    } else if (offset < slack) {
+        offset = 0.0;
+    } else if (fabs(offset - gear_switch_offset(m)) < slack) {
+        offset = gear_switch_offset(m);
+    }
+    m->period_index = (int64_t)n;
+    m->offset = offset;
+}
+
+/* ------------------------------------------------------------ life cycle */
+
+void model_set_defaults(ModelData *m) {
+    m->zeta = 0.02;
+    m->Omega = 0.7;
+    m->Fm = 0.1;
+    m->Fah = 0.2;
+    m->a = 0.116;
+    m->b = 0.414;
+    m->eps = 1.68;
+    m->phi = 0.0;
+    m->rtol = 1e-10;
+    m->atol = 1e-12;
+    m->solver = SOLVER_EXACT;
+    m->X = 0.0;
+    m->V = 0.0;
+    m->period_index = 0;
+    m->offset = 0.0;
+    m->phase = PHASE_DOUBLE;
+    m->contact = 0;
+    m->n_contact = 0;
+    m->n_grazing = 0;
+    m->t_contact = 0.0;
+    m->tan_x = m->tan_v = 0.70710678118654752440; /* 1 / sqrt(2) */
+    m->tan_log = 0.0;
+    gear_reset_step_diagnostics(m);
+}
+
+#define REFUSE(cond, name, value, allowed)                                                      \
+    do {                                                                                        \
+        if (cond) {                                                                             \
+            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
+                     (double)(value), allowed);                                                 \
+            return msg;                                                                         \
+        }                                                                                       \
+    } while (0)
+
+const char *model_validate(const ModelData *m, char *msg, int len) {
+    const struct { const char *name; double value; } reals[] = {
+        {"zeta", m->zeta}, {"Omega", m->Omega}, {"Fm", m->Fm},     {"Fah", m->Fah},
+        {"a", m->a},       {"b", m->b},         {"eps", m->eps},   {"phi", m->phi},
+        {"rtol", m->rtol}, {"atol", m->atol},   {"X", m->X},       {"V", m->V},
+    };
+    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
+        REFUSE(!isfinite(reals[i].value), reals[i].name, reals[i].value, "a finite number");
+    REFUSE(m->zeta < 0.0, "zeta", m->zeta, "zeta >= 0");
+    REFUSE(m->Omega <= 0.0, "Omega", m->Omega, "Omega > 0");
+    REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
+    REFUSE(m->a <= -1.0, "a", m->a, "a > -1 (double-tooth stiffness 1 + a must be positive)");
+    REFUSE(m->b >= 1.0, "b", m->b, "b < 1 (single-tooth stiffness 1 - b must be positive)");
+    REFUSE(m->rtol <= 0.0, "rtol", m->rtol, "rtol > 0");
+    REFUSE(m->atol <= 0.0, "atol", m->atol, "atol > 0");
+    REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
+           "1 (CVODE) or 2 (exact piecewise-linear)");
+    return NULL;
+}
+
+const char *model_check_restored(const ModelData *m) {
+    if (m->contact < -1 || m->contact > 1) return "contact outside -1, 0, 1";
+    if (m->phase != PHASE_DOUBLE && m->phase != PHASE_SINGLE) return "stiffness phase outside 0, 1";
+    if (!(m->offset >= 0.0 && m->offset < gear_period(m))) return "time offset outside [0, 2 pi / Omega)";
+    if (m->n_contact < 0 || m->n_grazing < 0) return "negative event counters";
+    if (!isfinite(m->t_contact) || !isfinite(m->x_min) || !isfinite(m->x_max) || !isfinite(m->tan_x) ||
+        !isfinite(m->tan_v) || !isfinite(m->tan_log))
+        return "non-finite diagnostics";
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++)
+            if (!isfinite(m->step_jac[i][j])) return "non-finite step Jacobian";
+    if (m->step_jac_exp < -1000000 || m->step_jac_exp > 1000000) return "step Jacobian exponent out of range";
+    if (!isfinite(model_get_time(m))) return "time is not finite";
+    return NULL;
+}
+
+void model_initialize(ModelData *m, double start_time) {
+    model_set_time(m, start_time);
+    m->phase = gear_phase_at(m, m->offset);
+    m->contact = gear_region_of(m->X);
+    m->t_contact = start_time;
+    gear_reset_step_diagnostics(m);
+}
+
+/* the importer's tolerance tightens the FMU's own, never loosens it */
+void model_apply_tolerance(ModelData *m, double tolerance) {
+    if (tolerance < m->rtol) m->rtol = tolerance;
+}
+
+/* ---------------------------------------------------------------- values */
+
+static double acceleration(const ModelData *m) {
+    double dx, dv;
+    gear_derivatives(m, m->offset, m->X, m->V, m->contact, m->phase, &dx, &dv);
+    return dv;
+}
+
+static double step_jacobian(const ModelData *m, int row, int col) {
+    return ldexp(m->step_jac[row][col], m->step_jac_exp);
+}
+
+int model_get_computed_real(const ModelData *m, int cosimulation, unsigned vr, double *out) {
+    const double k = gear_mesh_stiffness(m, m->phase);
+    switch (vr) {
+    case vr_time: *out = model_get_time(m); return 1;
+    case vr_der_X: *out = m->V; return 1;
+    case vr_der_V: *out = acceleration(m); return 1;
+    case vr_k: *out = k; return 1;
+    case vr_f: *out = gear_dead_zone(m->X, m->contact); return 1;
+    case vr_Fmesh: *out = k * gear_dead_zone(m->X, m->contact); return 1;
+    case vr_Xmin: *out = cosimulation ? m->x_min : m->X; return 1;
+    case vr_Xmax: *out = cosimulation ? m->x_max : m->X; return 1;
+    case vr_dX_dX0: *out = step_jacobian(m, 0, 0); return 1;
+    case vr_dX_dV0: *out = step_jacobian(m, 0, 1); return 1;
+    case vr_dV_dX0: *out = step_jacobian(m, 1, 0); return 1;
+    case vr_dV_dV0: *out = step_jacobian(m, 1, 1); return 1;
+    default: return 0;
+    }
+}
+
+int model_partial_derivative(const ModelData *m, unsigned unknown, unsigned known, double *out) {
+    double J[2][2];
+    gear_jacobian(m, m->contact, m->phase, J);
+    const int col = known == vr_X ? 0 : (known == vr_V ? 1 : -1);
+    if (col < 0) return 0;
+    const double in_contact = m->contact != 0 ? 1.0 : 0.0;
+    switch (unknown) {
+    case vr_der_X: *out = J[0][col]; return 1;
+    case vr_der_V: *out = J[1][col]; return 1;
+    case vr_f: *out = col == 0 ? in_contact : 0.0; return 1;
+    case vr_Fmesh: *out = col == 0 ? in_contact * gear_mesh_stiffness(m, m->phase) : 0.0; return 1;
+    case vr_k: *out = 0.0; return 1;
+    default: return 0;
+    }
+}
+
+/* -------------------------------------------------------- Model Exchange */
+
+void model_get_states(const ModelData *m, double x[]) {
+    x[0] = m->X;
+    x[1] = m->V;
+}
+
+void model_set_states(ModelData *m, const double x[]) {
+    m->X = x[0];
+    m->V = x[1];
+}
+
+void model_get_derivatives(const ModelData *m, double dx[]) {
+    gear_derivatives(m, m->offset, m->X, m->V, m->contact, m->phase, &dx[0], &dx[1]);
+}
+
+void model_get_event_indicators(const ModelData *m, double z[]) {
+    z[0] = m->X - 1.0;
+    z[1] = m->X + 1.0;
+}
+
+/* An importer's root finder stops within its tolerance of X = +-1, on either
+ * side; there the direction of motion decides the region. */
+static int region_after_event(double x, double v, int region) {
+    const double tol = 1e-8;
+    const int direction = v > 0.0 ? 1 : (v < 0.0 ? -1 : 0);
+    if (fabs(x - 1.0) <= tol) return direction ? gear_region_entered(1, direction) : region;
+    if (fabs(x + 1.0) <= tol) return direction ? gear_region_entered(-1, direction) : region;
+    return gear_region_of(x);
+}
+
+void model_update_discrete_states(ModelData *m, EventUpdate *u) {
+    model_set_time(m, model_get_time(m));
+    const StiffnessPhase phase = gear_phase_at(m, m->offset);
+    if (phase != (StiffnessPhase)m->phase) {
+        m->phase = phase;
+        u->changed = 1;
+    }
+    const int region = region_after_event(m->X, m->V, m->contact);
+    if (region != m->contact) {
+        gear_note_contact_change(m, region, m->offset);
+        u->changed = 1;
+    }
+    if (u->changed)
+        snprintf(u->note, sizeof u->note, "event at tau = %.17g: k = %g, contact = %d", model_get_time(m),
+                 gear_mesh_stiffness(m, m->phase), m->contact);
+    u->next_event_defined = 1;
+    u->next_event_time = (double)m->period_index * gear_period(m) + gear_next_switch(m, m->offset);
+}
+
+/* --------------------------------------------------------- Co-Simulation */
+
+int gear_before(const ModelData *m, int64_t n_end, double offset_end) {
+    return m->period_index < n_end || (m->period_index == n_end && m->offset < offset_end);
+}
+
+double gear_begin_piece(ModelData *m, int64_t n_end, double offset_end) {
+    m->phase = gear_phase_at(m, m->offset);
+    const double stop = m->phase == PHASE_DOUBLE ? gear_switch_offset(m) : gear_period(m);
+    return m->period_index == n_end && offset_end < stop ? offset_end : stop;
+}
+
+void gear_end_piece(ModelData *m, double stop) {
+    if (stop >= gear_period(m)) {
+        m->period_index++;
+        m->offset = 0.0;
+    } else {
+        m->offset = stop;
+    }
+}
+
+void gear_note_contact_change(ModelData *m, int new_region, double offset) {
+    m->contact = new_region;
+    m->n_contact++;
+    m->t_contact = (double)m->period_index * gear_period(m) + offset;
+}
+
+void gear_reset_step_diagnostics(ModelData *m) {
+    m->x_min = m->X;
+    m->x_max = m->X;
+    m->step_jac[0][0] = m->step_jac[1][1] = 1.0;
+    m->step_jac[0][1] = m->step_jac[1][0] = 0.0;
+    m->step_jac_exp = 0;
+}
+
+void gear_step_jacobian_apply(ModelData *m, double e11, double e12, double e21, double e22) {
+    double (*J)[2] = m->step_jac;
+    const double j00 = e11 * J[0][0] + e12 * J[1][0], j01 = e11 * J[0][1] + e12 * J[1][1];
+    const double j10 = e21 * J[0][0] + e22 * J[1][0], j11 = e21 * J[0][1] + e22 * J[1][1];
+    J[0][0] = j00, J[0][1] = j01, J[1][0] = j10, J[1][1] = j11;
+    const double big = fmax(fmax(fabs(j00), fabs(j01)), fmax(fabs(j10), fabs(j11)));
+    /* rescaling by a power of two is exact */
+    if (big > 0x1p+500 || (big < 0x1p-500 && big > 0.0)) {
+        int e;
+        frexp(big, &e);
+        for (int i = 0; i < 2; i++)
+            for (int j = 0; j < 2; j++) J[i][j] = ldexp(J[i][j], -e);
+        m->step_jac_exp += e;
+    }
+}
+
+typedef struct {
+    ExactSolver exact;
+    GearCvode *cvode; /* Co-Simulation instances of a build with CVODE */
+} GearWork;
+
+void *model_workspace_create(int cosimulation, char *msg, int len) {
+    GearWork *w = calloc(1, sizeof *w);
+    if (!w) {
+        snprintf(msg, (size_t)len, "out of memory");
+        return NULL;
+    }
+    if (cosimulation && cvode_driver_available() && !(w->cvode = gear_cvode_create(msg, len))) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+void model_workspace_free(void *work) {
+    GearWork *w = work;
+    if (!w) return;
+    gear_cvode_free(w->cvode);
+    free(w);
+}
+
+void model_workspace_prepare(void *work, const ModelData *m) { exact_setup(&((GearWork *)work)->exact, m); }
+
+int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
+    GearWork *w = work;
+    const double T = gear_period(m);
+    /* the target is taken relative to the FMU's own time, so whole periods
+     * land exactly on period boundaries */
+    const double ahead = m->offset + h;
+    double whole = floor(ahead / T), offset_end = ahead - whole * T;
+    const double slack = 16.0 * DBL_EPSILON * fmax(ahead, T);
+    if (offset_end >= T - slack) {
+        whole += 1.0;
+        offset_end = 0.0;
+    } else if (offset_end < slack) {
+        offset_end = 0.0;
+    }
+    const int64_t n_end = m->period_index + (int64_t)whole;
+    gear_reset_step_diagnostics(m);
+    if (m->solver == SOLVER_EXACT) return exact_advance(&w->exact, m, n_end, offset_end, msg, len);
+    if (!w->cvode) {
+        snprintf(msg, (size_t)len, "solver = 1 (CVODE) is not available: this binary was built without CVODE");
+        return 1;
+    }
+    return gear_cvode_advance(w->cvode, m, n_end, offset_end, msg, len);
+}

@@ -1,0 +1,695 @@
+/* Generic FMI 2.0 entry points (Model Exchange and Co-Simulation).
+ *
+ * Plumbing only: the state machine, argument and state checks, value access
+ * through the model's variable table, FMU states and their serialization.
+ * Everything about a particular model comes through model_api.h. */
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fmi2Functions.h"
+#include "model_api.h"
+
+typedef enum {
+    ST_INSTANTIATED = 1 << 0,
+    ST_INIT = 1 << 1,
+    ST_EVENT = 1 << 2,
+    ST_CONTINUOUS = 1 << 3,
+    ST_STEP_COMPLETE = 1 << 4,
+    ST_STEP_FAILED = 1 << 5,
+    ST_TERMINATED = 1 << 6,
+    ST_ERROR = 1 << 7,
+} ModelState;
+
+#define ST_AFTER_INIT (ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE | ST_STEP_FAILED | ST_TERMINATED)
+#define ST_ANY (ST_INSTANTIATED | ST_INIT | ST_AFTER_INIT | ST_ERROR)
+
+typedef struct {
+    fmi2CallbackFunctions cb;
+    char *name;
+    fmi2Type type;
+    int logging;
+    ModelState state;
+    ModelData m;
+    void *work;
+    double start_time;
+} Instance;
+
+/* What an FMU state holds: the model data and the mode it was taken in. */
+typedef struct {
+    ModelData m;
+    ModelState state;
+} SavedState;
+
+/* ----------------------------------------------------------- messages */
+
+static void log_msg(const Instance *c, fmi2Status status, const char *category, const char *fmt, ...) {
+    if (!c || !c->cb.logger) return;
+    if (status == fmi2OK && !c->logging) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    c->cb.logger(c->cb.componentEnvironment, c->name, status, category, "%s", buf);
+}
+
+static fmi2Status refuse(Instance *c, const char *fn, const char *fmt, ...) {
+    char buf[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    log_msg(c, fmi2Error, "logStatusError", "%s: %s", fn, buf);
+    return fmi2Error;
+}
+
+static const char *state_name(ModelState s) {
+    switch (s) {
+    case ST_INSTANTIATED: return "Instantiated";
+    case ST_INIT: return "InitializationMode";
+    case ST_EVENT: return "EventMode";
+    case ST_CONTINUOUS: return "ContinuousTimeMode";
+    case ST_STEP_COMPLETE: return "StepComplete";
+    case ST_STEP_FAILED: return "StepFailed";
+    case ST_TERMINATED: return "Terminated";
+    default: return "Error";
+    }
+}
+
+/* Every entry point starts here: a null instance or a call in the wrong
+ * state is an error, never undefined behaviour. */
+#define ENTER(c, fn, allowed)                                                                       \
+    Instance *inst = (Instance *)(c);                                                               \
+    if (!inst) return fmi2Error;                                                                    \
+    if (!(inst->state & (allowed)))                                                                 \
+        return refuse(inst, fn, "not allowed in state %s", state_name(inst->state));
+
+#define NEED(ptr, fn, what)                                                                         \
+    if ((ptr) == NULL) return refuse(inst, fn, "%s is a null pointer", what);
+
+/* ------------------------------------------------------ variable table */
+
+static const char *variable_name(fmi2ValueReference vr) {
+    return vr < N_VALUE_REFERENCES ? model_variables[vr].name : "?";
+}
+
+static const ModelVariable *variable_of(fmi2ValueReference vr, VariableType type) {
+    return vr < N_VALUE_REFERENCES && model_variables[vr].type == type ? &model_variables[vr] : NULL;
+}
+
+static double *real_at(ModelData *m, const ModelVariable *v) { return (double *)((char *)m + v->offset); }
+
+static int *integer_at(ModelData *m, const ModelVariable *v) { return (int *)((char *)m + v->offset); }
+
+static int get_real(const Instance *c, fmi2ValueReference vr, double *out) {
+    const ModelVariable *v = variable_of(vr, VAR_REAL);
+    if (!v) return 0;
+    if (v->offset == VAR_COMPUTED) return model_get_computed_real(&c->m, c->type == fmi2CoSimulation, vr, out);
+    *out = *real_at((ModelData *)&c->m, v);
+    return 1;
+}
+
+/* Modes in which a variable with this access may be set. */
+static ModelState settable_in(VariableAccess access) {
+    switch (access) {
+    case ACCESS_BEFORE_INIT: return ST_INSTANTIATED | ST_INIT;
+    case ACCESS_INPUT: return ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE;
+    default: return 0;
+    }
+}
+
+/* Refreshes the discrete state and derived data after the parameters or
+ * start values may have changed. */
+static void settle(Instance *c) {
+    model_initialize(&c->m, c->start_time);
+    model_workspace_prepare(c->work, &c->m);
+}
+
+/* ----------------------------------------------------- common functions */
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
+                               const fmi2String categories[]) {
+    ENTER(c, "fmi2SetDebugLogging", ST_ANY)
+    if (nCategories > 0) NEED(categories, "fmi2SetDebugLogging", "categories")
+    inst->logging = loggingOn ? 1 : 0;
+    return fmi2OK;
+}
+
+static char *copy_string(const char *s) {
+    const size_t n = strlen(s) + 1;
+    char *copy = malloc(n);
+    if (copy) memcpy(copy, s, n);
+    return copy;
+}
+
+fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
+                              fmi2String fmuResourceLocation, const fmi2CallbackFunctions *functions,
+                              fmi2Boolean visible, fmi2Boolean loggingOn) {
+    (void)fmuResourceLocation, (void)visible;
+    if (!functions || !functions->logger) return NULL;
+    Instance tmp = {.cb = *functions, .name = (char *)(instanceName ? instanceName : "?")};
+    if (!instanceName || !*instanceName) {
+        refuse(&tmp, "fmi2Instantiate", "instanceName must be a non-empty string");
+        return NULL;
+    }
+    if (!fmuGUID || strcmp(fmuGUID, MODEL_GUID) != 0) {
+        refuse(&tmp, "fmi2Instantiate", "GUID %s does not match the FMU's %s", fmuGUID ? fmuGUID : "(null)",
+               MODEL_GUID);
+        return NULL;
+    }
+    if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
+        refuse(&tmp, "fmi2Instantiate", "fmuType %d is neither ModelExchange (0) nor CoSimulation (1)",
+               (int)fmuType);
+        return NULL;
+    }
+    Instance *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->cb = *functions;
+    c->name = copy_string(instanceName);
+    c->type = fmuType;
+    c->logging = loggingOn ? 1 : 0;
+    c->state = ST_INSTANTIATED;
+    if (!c->name) {
+        free(c);
+        return NULL;
+    }
+    model_set_defaults(&c->m);
+    char msg[256];
+    c->work = model_workspace_create(fmuType == fmi2CoSimulation, msg, sizeof msg);
+    if (!c->work) {
+        refuse(c, "fmi2Instantiate", "%s", msg);
+        free(c->name);
+        free(c);
+        return NULL;
+    }
+    settle(c);
+    return c;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    Instance *inst = (Instance *)c;
+    if (!inst) return;
+    model_workspace_free(inst->work);
+    free(inst->name);
+    free(inst);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
+                               fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
+    ENTER(c, "fmi2SetupExperiment", ST_INSTANTIATED)
+    (void)stopTime, (void)stopTimeDefined;
+    if (!isfinite(startTime))
+        return refuse(inst, "fmi2SetupExperiment", "startTime = %g is not a finite number", startTime);
+    if (toleranceDefined && !(tolerance > 0.0 && isfinite(tolerance)))
+        return refuse(inst, "fmi2SetupExperiment", "tolerance = %g is outside the allowed range: tolerance > 0",
+                      tolerance);
+    inst->start_time = startTime;
+    if (toleranceDefined) model_apply_tolerance(&inst->m, tolerance);
+    settle(inst);
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    ENTER(c, "fmi2EnterInitializationMode", ST_INSTANTIATED)
+    inst->state = ST_INIT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    ENTER(c, "fmi2ExitInitializationMode", ST_INIT)
+    char msg[256];
+    if (model_validate(&inst->m, msg, sizeof msg)) {
+        inst->state = ST_ERROR;
+        return refuse(inst, "fmi2ExitInitializationMode", "%s", msg);
+    }
+    settle(inst);
+    inst->state = inst->type == fmi2ModelExchange ? ST_EVENT : ST_STEP_COMPLETE;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    ENTER(c, "fmi2Terminate", ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE | ST_STEP_FAILED)
+    inst->state = ST_TERMINATED;
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    ENTER(c, "fmi2Reset", ST_ANY)
+    model_set_defaults(&inst->m);
+    inst->start_time = 0.0;
+    settle(inst);
+    inst->state = ST_INSTANTIATED;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------- get and set */
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
+    ENTER(c, "fmi2GetReal", ST_ANY)
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2GetReal", "vr") NEED(value, "fmi2GetReal", "value")
+    for (size_t i = 0; i < nvr; i++)
+        if (!get_real(inst, vr[i], &value[i]))
+            return refuse(inst, "fmi2GetReal", "%u is not the value reference of a Real variable", vr[i]);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    ENTER(c, "fmi2GetInteger", ST_ANY)
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2GetInteger", "vr") NEED(value, "fmi2GetInteger", "value")
+    for (size_t i = 0; i < nvr; i++) {
+        const ModelVariable *v = variable_of(vr[i], VAR_INTEGER);
+        if (!v) return refuse(inst, "fmi2GetInteger", "%u is not the value reference of an Integer variable", vr[i]);
+        value[i] = *integer_at(&inst->m, v);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
+    ENTER(c, "fmi2GetBoolean", ST_ANY)
+    (void)vr, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2GetBoolean", "the model has no Boolean variables");
+}
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
+    ENTER(c, "fmi2GetString", ST_ANY)
+    (void)vr, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2GetString", "the model has no String variables");
+}
+
+/* Sets Real or Integer values: every element is checked and the whole call is
+ * validated on a copy before anything is applied, so a refused call leaves the
+ * instance as it was. */
+static fmi2Status set_values(Instance *inst, const char *fn, VariableType type, const fmi2ValueReference vr[],
+                             size_t nvr, const double *reals, const int *integers) {
+    const char *type_name = type == VAR_REAL ? "Real" : "Integer";
+    ModelData trial;
+    memcpy(&trial, &inst->m, sizeof trial);
+    for (size_t i = 0; i < nvr; i++) {
+        const ModelVariable *v = variable_of(vr[i], type);
+        if (!v || v->offset == VAR_COMPUTED || !settable_in(v->access))
+            return refuse(inst, fn, "%u (%s) is not a settable %s variable", vr[i], variable_name(vr[i]), type_name);
+        if (!(inst->state & settable_in(v->access)))
+            return refuse(inst, fn, "%s can only be set before initialization ends (state %s)", v->name,
+                          state_name(inst->state));
+        if (type == VAR_REAL)
+            *real_at(&trial, v) = reals[i];
+        else
+            *integer_at(&trial, v) = integers[i];
+    }
+    char msg[256];
+    if (model_validate(&trial, msg, sizeof msg)) return refuse(inst, fn, "%s", msg);
+    memcpy(&inst->m, &trial, sizeof trial);
+    settle(inst);
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
+    ENTER(c, "fmi2SetReal", ST_ANY)
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2SetReal", "vr") NEED(value, "fmi2SetReal", "value")
+    return set_values(inst, "fmi2SetReal", VAR_REAL, vr, nvr, value, NULL);
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    ENTER(c, "fmi2SetInteger", ST_ANY)
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2SetInteger", "vr") NEED(value, "fmi2SetInteger", "value")
+    return set_values(inst, "fmi2SetInteger", VAR_INTEGER, vr, nvr, NULL, value);
+}
+
+fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
+    ENTER(c, "fmi2SetBoolean", ST_ANY)
+    (void)vr, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetBoolean", "the model has no Boolean variables");
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
+    ENTER(c, "fmi2SetString", ST_ANY)
+    (void)vr, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetString", "the model has no String variables");
+}
+
+/* ---------------------------------------------------------- FMU states */
+
+/* The serialized form: magic, the model's GUID, the mode, then every member
+ * of the model data packed in field order (no padding, so equal states give
+ * equal bytes), then an FNV-1a checksum of everything before it. */
+static const char SERIAL_MAGIC[8] = {'F', 'M', 'U', 'S', 'T', 'A', 'T', '1'};
+
+typedef struct {
+    size_t offset, size;
+} FieldSpan;
+
+#define MODEL_FIELD_SPAN(type, name, dims) {offsetof(ModelData, name), sizeof(((ModelData *)0)->name)},
+static const FieldSpan model_fields[] = {MODEL_FIELDS(MODEL_FIELD_SPAN)};
+enum { N_MODEL_FIELDS = sizeof model_fields / sizeof model_fields[0] };
+
+static const size_t GUID_BYTES = sizeof MODEL_GUID - 1;
+
+static size_t packed_model_size(void) {
+    size_t n = 0;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) n += model_fields[i].size;
+    return n;
+}
+
+static size_t serial_size(void) {
+    return sizeof SERIAL_MAGIC + GUID_BYTES + sizeof(int32_t) + packed_model_size() + sizeof(uint64_t);
+}
+
+static uint64_t checksum(const unsigned char *bytes, size_t n) {
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < n; i++) {
+        h ^= bytes[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+static void serialize(const SavedState *s, unsigned char *out) {
+    memcpy(out, SERIAL_MAGIC, sizeof SERIAL_MAGIC);
+    out += sizeof SERIAL_MAGIC;
+    memcpy(out, MODEL_GUID, GUID_BYTES);
+    out += GUID_BYTES;
+    const int32_t mode = (int32_t)s->state;
+    memcpy(out, &mode, sizeof mode);
+    out += sizeof mode;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) {
+        memcpy(out, (const char *)&s->m + model_fields[i].offset, model_fields[i].size);
+        out += model_fields[i].size;
+    }
+}
+
+static void deserialize(const unsigned char *in, SavedState *s) {
+    memset(s, 0, sizeof *s);
+    in += sizeof SERIAL_MAGIC + GUID_BYTES;
+    int32_t mode;
+    memcpy(&mode, in, sizeof mode);
+    in += sizeof mode;
+    s->state = (ModelState)mode;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) {
+        memcpy((char *)&s->m + model_fields[i].offset, in, model_fields[i].size);
+        in += model_fields[i].size;
+    }
+}
+
+/* Everything a restored state must satisfy besides the model's own checks. */
+static const char *saved_state_problem(const SavedState *s) {
+    const ModelState known = ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE |
+                             ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
+    if (s->state == 0 || (s->state & ~known) || (s->state & (s->state - 1))) return "unknown mode";
+    return model_check_restored(&s->m);
+}
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    ENTER(c, "fmi2GetFMUstate", ST_ANY)
+    NEED(FMUstate, "fmi2GetFMUstate", "FMUstate")
+    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : calloc(1, sizeof *s);
+    if (!s) return refuse(inst, "fmi2GetFMUstate", "out of memory");
+    memcpy(&s->m, &inst->m, sizeof s->m);
+    s->state = inst->state;
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
+    ENTER(c, "fmi2SetFMUstate", ST_ANY)
+    NEED(FMUstate, "fmi2SetFMUstate", "FMUstate")
+    const SavedState *s = FMUstate;
+    memcpy(&inst->m, &s->m, sizeof inst->m);
+    inst->state = s->state;
+    model_workspace_prepare(inst->work, &inst->m);
+    return fmi2OK;
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
+    ENTER(c, "fmi2FreeFMUstate", ST_ANY)
+    NEED(FMUstate, "fmi2FreeFMUstate", "FMUstate")
+    free(*FMUstate);
+    *FMUstate = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
+    ENTER(c, "fmi2SerializedFMUstateSize", ST_ANY)
+    NEED(FMUstate, "fmi2SerializedFMUstateSize", "FMUstate") NEED(size, "fmi2SerializedFMUstateSize", "size")
+    *size = serial_size();
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
+    ENTER(c, "fmi2SerializeFMUstate", ST_ANY)
+    NEED(FMUstate, "fmi2SerializeFMUstate", "FMUstate") NEED(serializedState, "fmi2SerializeFMUstate", "serializedState")
+    const size_t n = serial_size();
+    if (size != n) return refuse(inst, "fmi2SerializeFMUstate", "size %zu is not the serialized size %zu", size, n);
+    unsigned char *out = (unsigned char *)serializedState;
+    serialize(FMUstate, out);
+    const uint64_t sum = checksum(out, n - sizeof(uint64_t));
+    memcpy(out + n - sizeof sum, &sum, sizeof sum);
+    return fmi2OK;
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
+                                   fmi2FMUstate *FMUstate) {
+    ENTER(c, "fmi2DeSerializeFMUstate", ST_ANY)
+    NEED(serializedState, "fmi2DeSerializeFMUstate", "serializedState") NEED(FMUstate, "fmi2DeSerializeFMUstate", "FMUstate")
+    const unsigned char *in = (const unsigned char *)serializedState;
+    const size_t n = serial_size();
+    if (size != n || memcmp(in, SERIAL_MAGIC, sizeof SERIAL_MAGIC) ||
+        memcmp(in + sizeof SERIAL_MAGIC, MODEL_GUID, GUID_BYTES))
+        return refuse(inst, "fmi2DeSerializeFMUstate", "the bytes are not a serialized %s state",
+                      MODEL_IDENTIFIER_STRING);
+    uint64_t sum;
+    memcpy(&sum, in + n - sizeof sum, sizeof sum);
+    if (sum != checksum(in, n - sizeof sum))
+        return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is corrupted (checksum mismatch)");
+    SavedState candidate;
+    deserialize(in, &candidate);
+    char msg[256];
+    const char *problem = model_validate(&candidate.m, msg, sizeof msg);
+    if (!problem) problem = saved_state_problem(&candidate);
+    if (problem) return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is invalid: %s", problem);
+    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : calloc(1, sizeof *s);
+    if (!s) return refuse(inst, "fmi2DeSerializeFMUstate", "out of memory");
+    memcpy(s, &candidate, sizeof *s);
+    *FMUstate = s;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
+                                        const fmi2ValueReference vKnown_ref[], size_t nKnown,
+                                        const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
+    ENTER(c, "fmi2GetDirectionalDerivative", ST_INIT | ST_AFTER_INIT)
+    if (nUnknown == 0) return fmi2OK;
+    NEED(vUnknown_ref, "fmi2GetDirectionalDerivative", "vUnknown_ref")
+    NEED(dvUnknown, "fmi2GetDirectionalDerivative", "dvUnknown")
+    if (nKnown > 0) {
+        NEED(vKnown_ref, "fmi2GetDirectionalDerivative", "vKnown_ref")
+        NEED(dvKnown, "fmi2GetDirectionalDerivative", "dvKnown")
+    }
+    for (size_t i = 0; i < nUnknown; i++) {
+        double sum = 0.0;
+        for (size_t j = 0; j < nKnown; j++) {
+            double d;
+            if (!model_partial_derivative(&inst->m, vUnknown_ref[i], vKnown_ref[j], &d))
+                return refuse(inst, "fmi2GetDirectionalDerivative", "d(%s)/d(%s) is not available: %s",
+                              variable_name(vUnknown_ref[i]), variable_name(vKnown_ref[j]), MODEL_PARTIALS);
+            sum += d * dvKnown[j];
+        }
+        dvUnknown[i] = sum;
+    }
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------ Model Exchange */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    ENTER(c, "fmi2EnterEventMode", ST_EVENT | ST_CONTINUOUS)
+    inst->state = ST_EVENT;
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    ENTER(c, "fmi2NewDiscreteStates", ST_EVENT)
+    NEED(info, "fmi2NewDiscreteStates", "fmi2eventInfo")
+    EventUpdate update = {0, 0, 0.0, ""};
+    model_update_discrete_states(&inst->m, &update);
+    if (update.changed) log_msg(inst, fmi2OK, "logEvents", "%s", update.note);
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = update.next_event_defined ? fmi2True : fmi2False;
+    info->nextEventTime = update.next_event_time;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    ENTER(c, "fmi2EnterContinuousTimeMode", ST_EVENT)
+    inst->state = ST_CONTINUOUS;
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePriorToCurrentPoint,
+                                       fmi2Boolean *enterEventMode, fmi2Boolean *terminateSimulation) {
+    ENTER(c, "fmi2CompletedIntegratorStep", ST_CONTINUOUS)
+    (void)noSetFMUStatePriorToCurrentPoint;
+    NEED(enterEventMode, "fmi2CompletedIntegratorStep", "enterEventMode")
+    NEED(terminateSimulation, "fmi2CompletedIntegratorStep", "terminateSimulation")
+    *enterEventMode = fmi2False;
+    *terminateSimulation = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    ENTER(c, "fmi2SetTime", ST_INSTANTIATED | ST_EVENT | ST_CONTINUOUS)
+    if (!isfinite(time)) return refuse(inst, "fmi2SetTime", "time = %g is not a finite number", time);
+    model_set_time(&inst->m, time);
+    return fmi2OK;
+}
+
+#define NEED_N_STATES(fn, nx)                                                                       \
+    if ((nx) != N_STATES) return refuse(inst, fn, "nx = %zu, the model has %d states", (size_t)(nx), N_STATES);
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    ENTER(c, "fmi2SetContinuousStates", ST_EVENT | ST_CONTINUOUS)
+    NEED(x, "fmi2SetContinuousStates", "x")
+    NEED_N_STATES("fmi2SetContinuousStates", nx)
+    for (size_t i = 0; i < nx; i++)
+        if (!isfinite(x[i]))
+            return refuse(inst, "fmi2SetContinuousStates", "state %zu = %g is not a finite number", i, x[i]);
+    model_set_states(&inst->m, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
+    ENTER(c, "fmi2GetDerivatives", ST_AFTER_INIT | ST_ERROR)
+    NEED(derivatives, "fmi2GetDerivatives", "derivatives")
+    NEED_N_STATES("fmi2GetDerivatives", nx)
+    model_get_derivatives(&inst->m, derivatives);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], size_t ni) {
+    ENTER(c, "fmi2GetEventIndicators", ST_INIT | ST_AFTER_INIT | ST_ERROR)
+    NEED(eventIndicators, "fmi2GetEventIndicators", "eventIndicators")
+    if (ni != N_EVENT_INDICATORS)
+        return refuse(inst, "fmi2GetEventIndicators", "ni = %zu, the model has %d event indicators", ni,
+                      N_EVENT_INDICATORS);
+    model_get_event_indicators(&inst->m, eventIndicators);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    ENTER(c, "fmi2GetContinuousStates", ST_INIT | ST_AFTER_INIT | ST_ERROR)
+    NEED(x, "fmi2GetContinuousStates", "x")
+    NEED_N_STATES("fmi2GetContinuousStates", nx)
+    model_get_states(&inst->m, x);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
+    ENTER(c, "fmi2GetNominalsOfContinuousStates", ST_ANY)
+    NEED(x_nominal, "fmi2GetNominalsOfContinuousStates", "x_nominal")
+    NEED_N_STATES("fmi2GetNominalsOfContinuousStates", nx)
+    for (size_t i = 0; i < nx; i++) x_nominal[i] = 1.0;
+    return fmi2OK;
+}
+
+/* ------------------------------------------------------ Co-Simulation */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    ENTER(c, "fmi2SetRealInputDerivatives", ST_ANY)
+#ifdef MODEL_HAS_INPUT_DERIVATIVES
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2SetRealInputDerivatives", "vr")
+    NEED(order, "fmi2SetRealInputDerivatives", "order") NEED(value, "fmi2SetRealInputDerivatives", "value")
+    /* applied to a copy, committed only if every element is accepted */
+    ModelData trial;
+    memcpy(&trial, &inst->m, sizeof trial);
+    char msg[256];
+    for (size_t i = 0; i < nvr; i++)
+        if (model_set_input_derivative(&trial, vr[i], order[i], value[i], msg, sizeof msg))
+            return refuse(inst, "fmi2SetRealInputDerivatives", "%s", msg);
+    memcpy(&inst->m, &trial, sizeof trial);
+    return fmi2OK;
+#else
+    (void)vr, (void)order, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetRealInputDerivatives", "the model has no inputs");
+#endif
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    ENTER(c, "fmi2GetRealOutputDerivatives", ST_ANY)
+    (void)vr, (void)order, (void)value;
+    return nvr == 0 ? fmi2OK : refuse(inst, "fmi2GetRealOutputDerivatives", "output derivatives are not provided");
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
+                      fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
+    ENTER(c, "fmi2DoStep", ST_STEP_COMPLETE)
+    (void)noSetFMUStatePriorToCurrentPoint;
+    if (!(communicationStepSize >= 0.0) || !isfinite(communicationStepSize))
+        return refuse(inst, "fmi2DoStep", "communicationStepSize = %g is outside the allowed range: >= 0",
+                      communicationStepSize);
+    const double now = model_get_time(&inst->m);
+    if (!isfinite(currentCommunicationPoint) || fabs(currentCommunicationPoint - now) > 1e-9 * fmax(1.0, fabs(now)))
+        return refuse(inst, "fmi2DoStep", "currentCommunicationPoint = %.17g differs from the FMU's time %.17g",
+                      currentCommunicationPoint, now);
+    char msg[300];
+    if (model_do_step(&inst->m, inst->work, communicationStepSize, msg, sizeof msg)) {
+        inst->state = ST_ERROR;
+        return refuse(inst, "fmi2DoStep", "%s", msg);
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    ENTER(c, "fmi2CancelStep", ST_STEP_COMPLETE)
+    return refuse(inst, "fmi2CancelStep", "doStep never runs asynchronously, there is nothing to cancel");
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    ENTER(c, "fmi2GetStatus", ST_AFTER_INIT | ST_ERROR)
+    (void)s, (void)value;
+    return refuse(inst, "fmi2GetStatus", "status is only defined for asynchronous steps, which this FMU does not take");
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    ENTER(c, "fmi2GetRealStatus", ST_AFTER_INIT | ST_ERROR)
+    NEED(value, "fmi2GetRealStatus", "value")
+    if (s != fmi2LastSuccessfulTime) return refuse(inst, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is provided");
+    *value = model_get_time(&inst->m);
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    ENTER(c, "fmi2GetIntegerStatus", ST_AFTER_INIT | ST_ERROR)
+    (void)s, (void)value;
+    return refuse(inst, "fmi2GetIntegerStatus", "no Integer status is provided");
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    ENTER(c, "fmi2GetBooleanStatus", ST_AFTER_INIT | ST_ERROR)
+    NEED(value, "fmi2GetBooleanStatus", "value")
+    if (s != fmi2Terminated) return refuse(inst, "fmi2GetBooleanStatus", "only fmi2Terminated is provided");
+    *value = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    ENTER(c, "fmi2GetStringStatus", ST_AFTER_INIT | ST_ERROR)
+    (void)s, (void)value;
+    return refuse(inst, "fmi2GetStringStatus", "no String status is provided");
+}

@@ -1,0 +1,114 @@
+/* The contract between the generic FMI 2.0 plumbing (fmu_build/common/) and a
+ * model folder (fmu_build/<Model>/), in the shape of the Modelica Association's
+ * Reference-FMUs: the plumbing owns the FMI entry points, the state machine,
+ * the argument checks, value access through the model's variable table and
+ * FMU-state handling; the model owns its data, equations, events, outputs,
+ * partial derivatives and Co-Simulation step. fmu_build/README.md describes
+ * every item. */
+#ifndef FMU_MODEL_API_H
+#define FMU_MODEL_API_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* The model's config.h defines MODEL_IDENTIFIER, MODEL_GUID, N_STATES,
+ * N_EVENT_INDICATORS, N_VALUE_REFERENCES, its value-reference enum, the
+ * X-macro MODEL_FIELDS(FIELD) listing every member of the model data and
+ * MODEL_PARTIALS (a sentence naming the available partial derivatives). */
+#include "config.h"
+
+/* The model data: one struct, generated from the model's field list so that
+ * the FMU-state serializer packs exactly these members and nothing else. */
+#define MODEL_DECLARE_FIELD(type, name, dims) type name dims;
+typedef struct {
+    MODEL_FIELDS(MODEL_DECLARE_FIELD)
+} ModelData;
+
+typedef enum { VAR_REAL, VAR_INTEGER } VariableType;
+
+typedef enum {
+    ACCESS_READ,        /* computed or a state/output: read only */
+    ACCESS_BEFORE_INIT, /* parameter or start value: settable until initialization ends */
+    ACCESS_INPUT        /* input: settable in every mode after instantiation */
+} VariableAccess;
+
+/* One row of the model's variable table, indexed by value reference. A
+ * stored variable names its member's offset (a double for Real, an int for
+ * Integer); a computed one has VAR_COMPUTED and is read by
+ * model_get_computed_real. */
+typedef struct {
+    const char *name;
+    VariableType type;
+    VariableAccess access;
+    ptrdiff_t offset;
+} ModelVariable;
+
+#define VAR_COMPUTED ((ptrdiff_t)-1)
+#define VAR_AT(field) ((ptrdiff_t)offsetof(ModelData, field))
+
+extern const ModelVariable model_variables[N_VALUE_REFERENCES];
+
+/* ------------------------------------------------------------ life cycle */
+
+void model_set_defaults(ModelData *m);
+/* NULL when the data are acceptable, else a message naming the variable, its
+ * value and the allowed range, written into msg. */
+const char *model_validate(const ModelData *m, char *msg, int len);
+/* Consistency of a restored FMU state beyond model_validate (discrete state
+ * against the continuous one, counters, diagnostics): NULL or the problem. */
+const char *model_check_restored(const ModelData *m);
+/* Derived discrete state from the parameters and start values at start_time. */
+void model_initialize(ModelData *m, double start_time);
+/* The importer's tolerance from fmi2SetupExperiment. */
+void model_apply_tolerance(ModelData *m, double tolerance);
+
+double model_get_time(const ModelData *m);
+void model_set_time(ModelData *m, double time);
+
+/* --------------------------------------------------------------- values */
+
+/* A computed Real (vr of a row with VAR_COMPUTED); cosimulation tells the
+ * model which interface the instance serves. Returns 0 if vr is not one. */
+int model_get_computed_real(const ModelData *m, int cosimulation, unsigned vr, double *value);
+/* d unknown / d known at the current point (directional derivatives); 0 if
+ * the pair is not provided (MODEL_PARTIALS says which are). */
+int model_partial_derivative(const ModelData *m, unsigned unknown, unsigned known, double *value);
+
+/* ------------------------------------------------------- Model Exchange */
+
+void model_get_states(const ModelData *m, double x[]);
+void model_set_states(ModelData *m, const double x[]);
+void model_get_derivatives(const ModelData *m, double dx[]);
+void model_get_event_indicators(const ModelData *m, double z[]);
+
+typedef struct {
+    int changed;             /* a discrete state changed */
+    int next_event_defined;  /* next_event_time is the next time event */
+    double next_event_time;
+    char note[160];          /* what changed, for the logEvents category */
+} EventUpdate;
+
+/* fmi2NewDiscreteStates: update the discrete states at the current time. */
+void model_update_discrete_states(ModelData *m, EventUpdate *update);
+
+/* -------------------------------------------------------- Co-Simulation */
+
+/* Per-instance work space that is not part of the FMU state (integrator
+ * memory, coefficient caches). NULL with a message on failure. */
+void *model_workspace_create(int cosimulation, char *msg, int len);
+void model_workspace_free(void *work);
+/* Refresh caches after parameters or the restored state changed. */
+void model_workspace_prepare(void *work, const ModelData *m);
+/* Advance by h >= 0 from the model's time; 0 on success, else nonzero with a
+ * message (the plumbing then enters the Error state). */
+int model_do_step(ModelData *m, void *work, double h, char *msg, int len);
+
+#ifdef MODEL_HAS_INPUT_DERIVATIVES
+/* A model whose config.h defines MODEL_HAS_INPUT_DERIVATIVES takes input
+ * derivatives (fmi2SetRealInputDerivatives, canInterpolateInputs): the
+ * derivative of order 'order' of input vr at the current time; 0, or nonzero
+ * with a message naming what was refused. */
+int model_set_input_derivative(ModelData *m, unsigned vr, int order, double value, char *msg, int len);
+#endif
+
+#endif

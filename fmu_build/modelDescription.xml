@@ -1,0 +1,1 @@
+SpurGearPair/modelDescription.xml
