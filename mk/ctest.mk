@@ -8,7 +8,7 @@ CTEST_DIR := build/ctest
 CTEST_MODELS = $(or $(FMUS),SpurGearPair)
 CTEST_FMI_INCLUDE = $(shell $(PY) -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
 CTEST_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror -Itests/c
-CTEST_SANITIZE := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+CTEST_SANITIZE := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
 CTEST_COMMON := tests/c/importer.c tests/c/vars.c tests/c/me_loop.c
 CTEST_HARNESS := tests/c/harness.c tests/c/generic.c tests/c/tables.c $(wildcard tests/c/model_*.c) $(CTEST_COMMON)
 CTEST_FUZZ := tests/c/fuzz.c $(CTEST_COMMON)
@@ -84,8 +84,12 @@ ctest: fmu ctest-build
 	    --no-heap-check --leak-check-children --timeout 10 --cycles 1000 --jobs 2 | grep -v '^  info' || status=1; \
 	  echo "== ctest $$m: fuzzer, $(CTEST_FUZZ_SEEDS) sequences, and $(CTEST_ASAN_FUZZ_SEEDS) on the ASan/UBSan build"; \
 	  $(CTEST_DIR)/bin/fuzz $(call ctest_args,$$m) --seeds $(CTEST_FUZZ_SEEDS) --jobs 2 || status=1; \
-	  $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/fuzz-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so --first 1000001 \
-	    --seeds $(CTEST_ASAN_FUZZ_SEEDS) --jobs 2 || status=1; \
+	  if ! $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/fuzz-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so \
+	    --first 1000001 --seeds $(CTEST_ASAN_FUZZ_SEEDS) --jobs 2 2> $(CTEST_DIR)/$$m-fuzz-asan.log; then \
+	    status=1; echo "sanitizer reports (all in $(CTEST_DIR)/$$m-fuzz-asan.log):"; \
+	    grep -hoE '[^ ]+: runtime error: [a-z ]+|ERROR: [A-Za-z]+Sanitizer: [a-z-]+' $(CTEST_DIR)/$$m-fuzz-asan.log \
+	      | sort | uniq -c | sort -rn | head -10; \
+	  fi; \
 	done; \
 	if [ $$status != 0 ]; then echo "ctest: FAILED (the FMU breaks the importer rule; see the FAIL lines above)"; fi; \
 	exit $$status

@@ -440,12 +440,6 @@ static void run_sequence(uint64_t seed, int max_calls) {
 
 /* ------------------------------------------------------------ the driver */
 
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 typedef struct {
     pid_t pid;
     uint64_t seed;
@@ -512,7 +506,7 @@ int main(int argc, char **argv) {
     long by_kind[N_KINDS] = {0};
     unsigned long long next = first, done = 0, failed = 0;
     int active = 0, printed = 0;
-    const double t0 = now();
+    const double t0 = monotonic_seconds();
     char line[2048];
     while (done < seeds) {
         while (active < jobs && next < first + seeds) {
@@ -531,14 +525,14 @@ int main(int argc, char **argv) {
                 run_sequence(next, max_calls);
                 _exit(0);
             }
-            running[slot] = (Child){pid, next, now(), 0};
+            running[slot] = (Child){pid, next, monotonic_seconds(), 0};
             next++;
             active++;
         }
         int status;
         const pid_t pid = waitpid(-1, &status, WNOHANG);
         if (pid == 0 || (pid < 0 && errno == EINTR)) {
-            const double t = now();
+            const double t = monotonic_seconds();
             for (int i = 0; i < jobs; i++)
                 if (running[i].pid && !running[i].killed && t - running[i].started > timeout) {
                     kill(running[i].pid, SIGKILL);
@@ -572,7 +566,7 @@ int main(int argc, char **argv) {
                    kind == V_CRASH ? (WTERMSIG(status) == SIGSEGV ? " (SIGSEGV)" : " (signal)") : "",
                    replay_line(line, sizeof line, argc, argv, ch.seed));
     }
-    const double elapsed = now() - t0;
+    const double elapsed = monotonic_seconds() - t0;
     printf("fuzz: %llu sequences (seeds %llu..%llu) in %.1f s on %d jobs, %llu failed", done, first, first + seeds - 1,
            elapsed, jobs, failed);
     for (int k = 1; k < N_KINDS; k++)

@@ -1239,7 +1239,7 @@ static void register_probes(fmi2Type type, const Variant *variant) {
 
 static const double STEPS[] = {-1.0, NAN, INFINITY, -INFINITY, 0.0, 4.9e-324, 1e-300, 1e-12, 1e3,
                                1e19, 1e20, 1e300,   DBL_MAX};
-static const double STEPS_QUICK[] = {NAN, 0.0, 1e-300, 1e19, 1e20, DBL_MAX};
+static const double STEPS_QUICK[] = {NAN, 1e20};
 
 void register_generic_cases(void) {
     char name[200];

@@ -60,12 +60,6 @@ static int run_here(const Case *k) {
     return IMP.n_violations;
 }
 
-static double now(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 typedef struct {
     pid_t pid;
     int index;
@@ -147,37 +141,46 @@ int main(int argc, char **argv) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     MODEL = model_table(IMP.vars.model);
     register_generic_cases();
-    if (MODEL && MODEL->register_cases) MODEL->register_cases();
+    /* quick (valgrind): the generic cases with shorter steps; the model's own
+     * cases and the probes run natively and on the ASan/UBSan build */
+    if (OPT.quick)
+        IMP.vars.step_size *= 0.25;
+    else if (MODEL && MODEL->register_cases)
+        MODEL->register_cases();
 
     int passed = 0, failed = 0, run = 0;
-    const double t0 = now();
-    int *selected = calloc((size_t)n_cases + 1, sizeof *selected), n_selected = 0;
+    const double t0 = monotonic_seconds();
+    /* static: reachable from every child, so valgrind's leak check there is clean */
+    static int *selected;
+    static Running *pool;
+    selected = calloc((size_t)n_cases + 1, sizeof *selected);
+    int n_selected = 0;
     for (int i = 0; i < n_cases; i++)
         if (!filter || strstr(cases[i].name, filter)) selected[n_selected++] = i;
     if (list) {
         for (int i = 0; i < n_selected; i++) printf("%s\n", cases[selected[i]].name);
         return 0;
     }
-    Running *pool = calloc((size_t)jobs, sizeof *pool);
+    pool = calloc((size_t)jobs, sizeof *pool);
     int next = 0, active = 0;
     while (next < n_selected || active > 0) {
         if (!fork_cases) {
             const Case *k = &cases[selected[next++]];
-            const double t = now();
+            const double t = monotonic_seconds();
             run++;
             if (run_here(k)) {
                 failed++;
-                printf("FAIL %s (%.2f s)\n", k->name, now() - t);
+                printf("FAIL %s (%.2f s)\n", k->name, monotonic_seconds() - t);
             } else {
                 passed++;
-                if (verbose) printf("ok %s (%.2f s)\n", k->name, now() - t);
+                if (verbose) printf("ok %s (%.2f s)\n", k->name, monotonic_seconds() - t);
             }
             continue;
         }
         while (active < jobs && next < n_selected) {
             int slot = 0;
             while (pool[slot].pid) slot++;
-            pool[slot] = (Running){start_child(&cases[selected[next]], timeout), selected[next], now(), 0};
+            pool[slot] = (Running){start_child(&cases[selected[next]], timeout), selected[next], monotonic_seconds(), 0};
             next++;
             active++;
             run++;
@@ -190,7 +193,7 @@ int main(int argc, char **argv) {
                 return 2;
             }
             /* the child's alarm ends a hang; the parent backs it up */
-            const double t = now();
+            const double t = monotonic_seconds();
             for (int i = 0; i < jobs; i++)
                 if (pool[i].pid && !pool[i].killed && t - pool[i].started > timeout + 10.0) {
                     kill(pool[i].pid, SIGKILL);
@@ -208,17 +211,17 @@ int main(int argc, char **argv) {
         const Case *k = &cases[r.index];
         if (judge(k, status, r.killed, timeout)) {
             failed++;
-            printf("FAIL %s (%.2f s)\n", k->name, now() - r.started);
+            printf("FAIL %s (%.2f s)\n", k->name, monotonic_seconds() - r.started);
         } else {
             passed++;
-            if (verbose) printf("ok %s (%.2f s)\n", k->name, now() - r.started);
+            if (verbose) printf("ok %s (%.2f s)\n", k->name, monotonic_seconds() - r.started);
         }
     }
     free(pool);
     free(selected);
     if (list) return 0;
     printf("harness: %s, %s model table, %d cases in %.1f s\n", IMP.vars.model, MODEL ? "with its" : "no",
-           run, now() - t0);
+           run, monotonic_seconds() - t0);
     printf("%d passed, %d failed\n", passed, failed);
     return failed ? 1 : 0;
 }

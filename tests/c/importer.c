@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 Importer IMP;
@@ -311,4 +312,10 @@ unsigned char *serialize_current(fmi2Component c, size_t *size) {
     CALL("fmi2FreeFMUstate", IMP.api.FreeFMUstate(c, &st));
     if (buf) *size = n;
     return buf;
+}
+
+double monotonic_seconds(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

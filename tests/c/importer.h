@@ -150,6 +150,9 @@ int snapshot_diff(const Snapshot *a, const Snapshot *b);
 /* Must be refused, and nothing changed. */
 #define MUST_REFUSE(c, fn, call) REFUSAL_CHECK(c, fn, call, 1)
 
+/* Wall-clock seconds for time limits and reports. */
+double monotonic_seconds(void);
+
 /* Serialized state of an instance's current state into a malloc'd buffer. */
 unsigned char *serialize_current(fmi2Component c, size_t *size);
 

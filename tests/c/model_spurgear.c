@@ -250,7 +250,6 @@ static void case_crafted_contact(const void *arg) {
 static void register_spurgear_cases(void) {
     char name[200];
     for (size_t i = 0; i < sizeof DAMPING / sizeof DAMPING[0]; i++) {
-        if (OPT.quick && DAMPING[i].h == 0.0) continue; /* quick (valgrind): the short steps only */
         if (DAMPING[i].h > 0.0)
             snprintf(name, sizeof name, "SpurGearPair: zeta = %g, doStep(%g): exact solver agrees with CVODE (issue 12.2)",
                      DAMPING[i].zeta, DAMPING[i].h);
@@ -260,7 +259,6 @@ static void register_spurgear_cases(void) {
         register_case(name, case_heavy_damping, &DAMPING[i]);
     }
     for (size_t i = 0; i < sizeof PHASES / sizeof PHASES[0]; i++) {
-        if (OPT.quick && PHASES[i].solver == 1) continue;
         snprintf(name, sizeof name, "SpurGearPair: phi = %g (solver %d) acts as phi mod 2 pi or is refused (issue 12.4)",
                  PHASES[i].phi, PHASES[i].solver);
         register_case(name, case_phase_reduction, &PHASES[i]);

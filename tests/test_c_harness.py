@@ -1,0 +1,72 @@
+"""The C importer checks' own plumbing (the checks themselves run in `make ctest`).
+
+The variable list the C harness reads is compared with the modelDescription.xml
+read independently (ElementTree, not fmpy), and the harness must hold a case
+for every item of issue 12 for the project's FMU.
+"""
+
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "c"))
+
+import write_vars  # noqa: E402
+
+FMUS = sorted((ROOT / "build").glob("*.fmu"))
+HARNESS = ROOT / "build" / "ctest" / "bin" / "harness"
+TYPE_CODES = {"Real": "R", "Integer": "I", "Boolean": "B", "String": "S", "Enumeration": "E"}
+
+
+def xml_variables(fmu: Path) -> list[dict[str, str]]:
+    with zipfile.ZipFile(fmu) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    out = []
+    for sv in root.find("ModelVariables"):
+        typed = next(iter(sv))
+        out.append(
+            {
+                "vr": sv.get("valueReference"),
+                "type": TYPE_CODES[typed.tag],
+                "causality": sv.get("causality", "local"),
+                "variability": sv.get("variability", "continuous"),
+                "start": typed.get("start"),
+                "min": typed.get("min"),
+                "max": typed.get("max"),
+                "name": sv.get("name"),
+            }
+        )
+    return out
+
+
+@pytest.mark.parametrize("fmu", FMUS, ids=[f.stem for f in FMUS])
+def test_variable_list_matches_model_description(fmu: Path) -> None:
+    rows = [line.split(" ", 10) for line in write_vars.lines(str(fmu)) if line.startswith("var ")]
+    expected = xml_variables(fmu)
+    assert len(rows) == len(expected)
+    for row, ref in zip(rows, expected):
+        _, vr, code, causality, variability, _initial, start, vmin, vmax, _der, name = row
+        assert (vr, code, causality, variability, name) == (
+            ref["vr"], ref["type"], ref["causality"], ref["variability"], ref["name"]
+        )
+        for got, want in ((start, ref["start"]), (vmin, ref["min"]), (vmax, ref["max"])):
+            if want is None:
+                assert got == "-"
+            elif code in "RIE":
+                assert float(got) == float(want)
+
+
+@pytest.mark.skipif(not HARNESS.exists(), reason="make ctest-build has not run")
+def test_harness_has_a_case_for_every_issue_12_item() -> None:
+    names = subprocess.run(
+        [str(HARNESS), "--vars", str(ROOT / "build/SpurGearPair.vars"), "--fmu-dir",
+         str(ROOT / "build/ctest/SpurGearPair"), "--list"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    for item in range(1, 8):
+        assert f"issue 12.{item}" in names, item
