@@ -309,7 +309,9 @@ static fmi2Status set_values(Instance *inst, const char *fn, VariableType type, 
     char msg[256];
     if (model_validate(&trial, msg, sizeof msg)) return refuse(inst, fn, "%s", msg);
     memcpy(&inst->m, &trial, sizeof trial);
-    settle(inst);
+    /* parameters and start values re-derive the initial state; inputs set after
+     * initialization only change the input */
+    if (inst->state & (ST_INSTANTIATED | ST_INIT)) settle(inst);
     return fmi2OK;
 }
 

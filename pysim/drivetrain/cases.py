@@ -61,7 +61,8 @@ def _loaded(load_torque: float) -> DrivetrainParameters:
     """Parameters with load torque ``load_torque`` and the motor voltage that holds the nominal speed."""
     base = DrivetrainParameters()
     g, m = base.gear, base.motor
-    tau1 = load_torque * g.rb1 / g.rb2
+    r = g.rb1 / g.rb2
+    tau1 = r * (load_torque + base.shaft.d * r * NOMINAL_SPEED)
     motor = MotorParameters(U=m.kt * NOMINAL_SPEED + m.R * tau1 / m.kt, R=m.R, L=m.L, kt=m.kt)
     return DrivetrainParameters(gear=g, motor=motor, shaft=ShaftLoadParameters(TL=load_torque))
 

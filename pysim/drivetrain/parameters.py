@@ -3,8 +3,11 @@
 The gear pair's names, defaults and meanings are those of
 ``SpurGear.GearPairTorsional`` (modelica/SpurGear/GearPairTorsional.mo); the
 shaft and load follow ``SpurGear.Examples.Drivetrain`` (shaft stiffness 1e4
-N.m/rad, load inertia 0.1 kg.m2, load torque 40 N.m) with a shaft damper
-added so that the shaft mode decays to a periodic operating point.  The motor
+N.m/rad, load inertia 0.1 kg.m2, load torque 40 N.m) with viscous friction
+of the load added so that the shaft mode decays.  The damping acts on the
+load's speed, not across the shaft, so the shaft's torque depends on its
+states only: no FMU output feeds through from an input, and the
+co-simulation has no algebraic loop.  The motor
 is a DC motor at constant armature voltage: its steady torque-speed line
 ``kt (U - kt w) / R`` delivers the 30 N.m of the Modelica example at about
 150 rad/s.  The FMUs declare the same names and defaults
@@ -123,10 +126,10 @@ class MotorParameters:
 
 @dataclass(frozen=True)
 class ShaftLoadParameters:
-    """Torsional shaft (stiffness c, damping d) driving a load inertia J against a load torque TL."""
+    """Torsional shaft (stiffness c) driving a load inertia J with viscous friction d against a load torque TL."""
 
     c: float = 1e4      #: N.m/rad, torsional stiffness of the output shaft
-    d: float = 2.0      #: N.m.s/rad, torsional damping of the output shaft
+    d: float = 0.5      #: N.m.s/rad, viscous friction of the load
     J: float = 0.1      #: kg.m2, load inertia
     TL: float = 40.0    #: N.m, load torque opposing the rotation
 

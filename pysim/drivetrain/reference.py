@@ -16,7 +16,7 @@ quadratures accumulate the energy flows for the balance
 
 * ``W_motor = int kt i w1`` mechanical work of the motor on gear 1;
 * ``W_load = int TL wL`` work done against the load torque;
-* ``D_mesh = int ch v^2``, ``D_shaft = int d (w2 - wL)^2`` dissipation;
+* ``D_mesh = int ch v^2``, ``D_shaft = int d wL^2`` dissipation (mesh damper, load friction);
 * ``W_te = -int Fmesh de/dt`` work of the prescribed transmission error;
 * ``W_stiffness`` the energy ``(kh+ - kh-) f(x)^2 / 2`` each stiffness switch puts into the mesh spring.
 
@@ -25,8 +25,8 @@ Equations (signs of ``SpurGear.GearPairTorsional``)::
     L di/dt   = U - R i - kt w1,                 tau1 = kt i
     x = delta - e(t),  v = u - de/dt,            Fmesh = kh(t) f(x) + ch v
     I1 dw1/dt = tau1 - rb1 Fmesh
-    I2 dw2/dt = tau2 + rb2 Fmesh,                tau2 = -(c twist + d (w2 - wL))
-    J dwL/dt  = c twist + d (w2 - wL) - TL,      dtwist/dt = w2 - wL
+    I2 dw2/dt = tau2 + rb2 Fmesh,                tau2 = -c twist
+    J dwL/dt  = c twist - d wL - TL,             dtwist/dt = w2 - wL
 """
 
 from __future__ import annotations
@@ -114,7 +114,7 @@ def derived_signals(params: DrivetrainParameters, t: np.ndarray, y: np.ndarray) 
     kh = stiffness_vec(params, t)
     f = np.where(x > g.bh, x - g.bh, np.where(x < -g.bh, x + g.bh, 0.0))
     contact = np.where(x > g.bh, 1, np.where(x < -g.bh, -1, 0))
-    shaft_torque = s.c * y[:, TWIST] + s.d * (w2 - y[:, WL])  # the drivetrain's (not the constant-torque case's)
+    shaft_torque = s.c * y[:, TWIST]  # the drivetrain's (not the constant-torque case's)
     return {
         "w1": w1, "w2": w2, "wL": y[:, WL], "i": y[:, I],
         "x": x, "v": v, "kh": kh, "Fmesh": kh * f + g.ch * v, "contact": contact,
@@ -140,9 +140,10 @@ def _rhs(params: DrivetrainParameters, kh: float, region: int, torques: tuple[fl
         w2 = (g.rb1 * w1 - y[U]) / g.rb2
         if torques is None:
             dw = w2 - y[WL]
-            shaft = s.c * y[TWIST] + s.d * dw
+            shaft = s.c * y[TWIST]
             tau1, tau2 = m.kt * y[I], -shaft
-            di, dwl, p_load, d_shaft = (m.U - m.R * y[I] - m.kt * w1) / m.L, (shaft - s.TL) / s.J, s.TL * y[WL], s.d * dw * dw
+            di = (m.U - m.R * y[I] - m.kt * w1) / m.L
+            dwl, p_load, d_shaft = (shaft - s.d * y[WL] - s.TL) / s.J, s.TL * y[WL], s.d * y[WL] ** 2
         else:
             (tau1, tau2), dw, di, dwl, d_shaft = torques, 0.0, 0.0, 0.0, 0.0
             p_load = -tau2 * w2
@@ -306,17 +307,19 @@ def simulate(params: DrivetrainParameters, y0: Sequence[float], t_stop: float, s
 def static_operating_point(params: DrivetrainParameters) -> np.ndarray:
     """Equilibrium of the drivetrain without mesh excitation (mean stiffness, ea = 0).
 
-    The load torque sets the torques (tau1 = TL rb1/rb2), the motor line sets
-    the speed, and the shaft and mesh springs carry the torques statically.
+    The motor's torque-speed line meets the load's (load torque plus
+    friction, seen through the ratio r = rb1/rb2), and the shaft and mesh
+    springs carry the torques statically.
     """
     g, m, s = params.gear, params.motor, params.shaft
-    tau1 = s.TL * g.rb1 / g.rb2
+    r = g.rb1 / g.rb2
+    w1 = (m.kt * m.U / m.R - r * s.TL) / (m.kt ** 2 / m.R + s.d * r * r)
+    tau1 = r * (s.TL + s.d * r * w1)
     i = tau1 / m.kt
-    w1 = (m.U - m.R * i) / m.kt
     k_mean = g.km * ((g.eps - 1) * (1 + g.a) + (2 - g.eps) * (1 - g.b))
     x = g.bh + (tau1 / g.rb1) / k_mean
     y = np.zeros(7)
-    y[[I, W1, DELTA, U, TWIST, WL]] = [i, w1, x, 0.0, s.TL / s.c, w1 * g.rb1 / g.rb2]
+    y[[I, W1, DELTA, U, TWIST, WL]] = [i, w1, x, 0.0, tau1 / (r * s.c), w1 * r]
     return y
 
 

@@ -1,0 +1,173 @@
+/* ShaftLoad: variable table, equations and the closed-form Co-Simulation step. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "model_api.h"
+
+#define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
+#define REAL_COMPUTED(name) {name, VAR_REAL, ACCESS_READ, VAR_COMPUTED}
+
+const ModelVariable model_variables[N_VALUE_REFERENCES] = {
+    [vr_time] = REAL_COMPUTED("time"),
+    /* states, initialized from the *_start parameters */
+    [vr_twist] = {"twist", VAR_REAL, ACCESS_READ, VAR_AT(twist)},
+    [vr_der_twist] = REAL_COMPUTED("der(twist)"),
+    [vr_wL] = {"wL", VAR_REAL, ACCESS_READ, VAR_AT(wL)},
+    [vr_der_wL] = REAL_COMPUTED("der(wL)"),
+    [vr_w] = {"w", VAR_REAL, ACCESS_INPUT, VAR_AT(w)},
+    [vr_tau] = REAL_COMPUTED("tau"),
+    [vr_c] = REAL_PARAMETER(c),
+    [vr_d] = REAL_PARAMETER(d),
+    [vr_J] = REAL_PARAMETER(J),
+    [vr_TL] = REAL_PARAMETER(TL),
+    [vr_twist_start] = REAL_PARAMETER(twist_start),
+    [vr_wL_start] = REAL_PARAMETER(wL_start),
+};
+
+double model_get_time(const ModelData *m) { return m->time; }
+void model_set_time(ModelData *m, double time) { m->time = time; }
+
+void model_set_defaults(ModelData *m) {
+    m->c = 1e4;
+    m->d = 0.5;
+    m->J = 0.1;
+    m->TL = 40.0;
+    m->w = m->dw = m->t_input = 0.0;
+    m->twist = m->wL = m->twist_start = m->wL_start = 0.0;
+    m->time = 0.0;
+}
+
+#define REFUSE(cond, name, value, allowed)                                                      \
+    do {                                                                                        \
+        if (cond) {                                                                             \
+            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
+                     (double)(value), allowed);                                                 \
+            return msg;                                                                         \
+        }                                                                                       \
+    } while (0)
+
+const char *model_validate(const ModelData *m, char *msg, int len) {
+    const struct { const char *name; double value; } reals[] = {
+        {"c", m->c}, {"d", m->d}, {"J", m->J}, {"TL", m->TL}, {"w", m->w}, {"der(w)", m->dw},
+        {"twist_start", m->twist_start}, {"wL_start", m->wL_start},
+    };
+    for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
+        REFUSE(!isfinite(reals[k].value), reals[k].name, reals[k].value, "a finite number");
+    REFUSE(m->c <= 0.0, "c", m->c, "c > 0");
+    REFUSE(m->d < 0.0, "d", m->d, "d >= 0");
+    REFUSE(m->J <= 0.0, "J", m->J, "J > 0");
+    return NULL;
+}
+
+const char *model_check_restored(const ModelData *m) {
+    return isfinite(m->time) && isfinite(m->t_input) ? NULL : "time is not finite";
+}
+
+void model_initialize(ModelData *m, double start_time) {
+    m->twist = m->twist_start;
+    m->wL = m->wL_start;
+    m->time = start_time;
+    m->t_input = start_time;
+}
+
+void model_apply_tolerance(ModelData *m, double tolerance) { (void)m, (void)tolerance; }
+
+int model_set_input_derivative(ModelData *m, unsigned vr, int order, double value, char *msg, int len) {
+    if (vr != vr_w) {
+        snprintf(msg, (size_t)len, "value reference %u is not an input (input: w = %d)", vr, vr_w);
+        return 1;
+    }
+    if (order != 1) {
+        snprintf(msg, (size_t)len, "order = %d is outside the allowed range: 1 (maxInputDerivativeOrder)", order);
+        return 1;
+    }
+    if (!isfinite(value)) {
+        snprintf(msg, (size_t)len, "der(w) = %.17g is outside the allowed range: a finite number", value);
+        return 1;
+    }
+    m->dw = value;
+    m->t_input = m->time;
+    return 0;
+}
+
+static double speed_at(const ModelData *m, double time) { return m->w + m->dw * (time - m->t_input); }
+
+int model_get_computed_real(const ModelData *m, int cosimulation, unsigned vr, double *out) {
+    (void)cosimulation;
+    switch (vr) {
+    case vr_time: *out = m->time; return 1;
+    case vr_der_twist: *out = speed_at(m, m->time) - m->wL; return 1;
+    case vr_der_wL: *out = (m->c * m->twist - m->d * m->wL - m->TL) / m->J; return 1;
+    case vr_tau: *out = -m->c * m->twist; return 1;
+    default: return 0;
+    }
+}
+
+int model_partial_derivative(const ModelData *m, unsigned unknown, unsigned known, double *out) {
+    (void)m, (void)unknown, (void)known, (void)out;
+    return 0;
+}
+
+void model_get_states(const ModelData *m, double x[]) {
+    x[0] = m->twist;
+    x[1] = m->wL;
+}
+
+void model_set_states(ModelData *m, const double x[]) {
+    m->twist = x[0];
+    m->wL = x[1];
+}
+
+void model_get_derivatives(const ModelData *m, double dx[]) {
+    model_get_computed_real(m, 0, vr_der_twist, &dx[0]);
+    model_get_computed_real(m, 0, vr_der_wL, &dx[1]);
+}
+
+void model_get_event_indicators(const ModelData *m, double z[]) { (void)m, (void)z; }
+
+void model_update_discrete_states(ModelData *m, EventUpdate *u) {
+    (void)m;
+    u->next_event_defined = 0;
+}
+
+void *model_workspace_create(int cosimulation, char *msg, int len) {
+    (void)cosimulation;
+    void *w = calloc(1, 1); /* no work space: a token the plumbing can hold */
+    if (!w) snprintf(msg, (size_t)len, "out of memory");
+    return w;
+}
+
+void model_workspace_free(void *work) { free(work); }
+void model_workspace_prepare(void *work, const ModelData *m) { (void)work, (void)m; }
+
+/* y = (twist, wL), y' = M y + b0 + b1 s with M = [0 -1; c/J -d/J], b0 = (w, -TL/J),
+ * b1 = (dw, 0): exactly y(s) = E(s) (y0 - p0) + p0 + p1 s, E = exp(M s),
+ * p1 = -M^-1 b1, p0 = M^-1 (p1 - b0). */
+int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
+    (void)work, (void)msg, (void)len;
+    const double k = m->c / m->J, g = m->d / m->J, w0 = speed_at(m, m->time);
+    /* M^-1 = [-g 1; -k 0] / k */
+    const double b0x = w0, b0v = -m->TL / m->J, b1x = m->dw, b1v = 0.0;
+    const double p1x = -(-g * b1x + b1v) / k, p1v = -(-k * b1x) / k;
+    const double rx = p1x - b0x, rv = p1v - b0v;
+    const double p0x = (-g * rx + rv) / k, p0v = (-k * rx) / k;
+    /* E = e^(-a s) [C I + S (M + a I)], a = g/2 */
+    const double a = 0.5 * g, disc = a * a - k;
+    double eC, eS;
+    if (disc < 0.0) {
+        const double nu = sqrt(-disc), decay = exp(-a * h);
+        eC = decay * cos(nu * h);
+        eS = decay * sin(nu * h) / nu;
+    } else { /* decaying exponentials only */
+        const double mu = sqrt(disc), lo = exp(-(mu + a) * h), z = 2.0 * mu * h;
+        eC = 0.5 * (exp((mu - a) * h) + lo);
+        eS = lo * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+    }
+    const double hx = m->twist - p0x, hv = m->wL - p0v;
+    m->twist = (eC + a * eS) * hx - eS * hv + p0x + p1x * h;
+    m->wL = k * eS * hx + (eC + (a - g) * eS) * hv + p0v + p1v * h;
+    m->time += h;
+    m->dw = 0.0; /* an input's slope holds only for the step it was given for */
+    return 0;
+}
