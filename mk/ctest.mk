@@ -34,8 +34,10 @@ VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=
 .PHONY: ctest fuzz ctest-build
 TEST_PREREQUISITES += ctest
 
+# second expansion: FMUS is defined by mk/fmu.mk, read after this fragment
+.SECONDEXPANSION:
 ctest-build: $(CTEST_DIR)/bin/harness $(CTEST_DIR)/bin/fuzz $(CTEST_DIR)/bin/harness-asan $(CTEST_DIR)/bin/fuzz-asan \
-  $(foreach m,$(CTEST_MODELS),build/$(m).vars $(CTEST_DIR)/$(m)/.unpacked $(CTEST_DIR)/$(m)-asan.so)
+  $$(foreach m,$$(CTEST_MODELS),build/$$(m).vars $(CTEST_DIR)/$$(m)/.unpacked $(CTEST_DIR)/$$(m)-asan.so)
 
 $(CTEST_DIR)/bin/harness: $(CTEST_HARNESS) $(CTEST_HEADERS) $(STAMP)
 	@mkdir -p $(@D)
@@ -64,7 +66,6 @@ $(CTEST_DIR)/%/.unpacked: build/%.fmu
 	touch $@
 
 # the FMU's sources built with ASan and UBSan, SUNDIALS linked statically as in mk/fmu.mk
-.SECONDEXPANSION:
 $(CTEST_DIR)/%-asan.so: build/%.fmu $$(call ctest_fmu_sources,$$*)
 	@mkdir -p $(@D)
 	gcc $(CTEST_FMU_CFLAGS) -O1 -g $(CTEST_SANITIZE) $(call ctest_fmu_includes,$*) -I$(CTEST_FMI_INCLUDE) -shared -o $@ \

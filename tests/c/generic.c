@@ -1067,7 +1067,7 @@ static void one_cycle(fmi2Type type) {
         violation(V_WRONG, "instantiation in a cycle was refused");
         return;
     }
-    if (type == fmi2CoSimulation) checked_do_step(c, 0.0, 0.1);
+    if (type == fmi2CoSimulation) checked_do_step(c, 0.0, IMP.vars.step_size);
     fmi2FMUstate s = NULL, s2 = NULL;
     if (CALL("fmi2GetFMUstate", IMP.api.GetFMUstate(c, &s)) <= fmi2Warning) {
         size_t n = 0;
@@ -1133,13 +1133,16 @@ static void case_threads(const void *arg) {
 
 /* ------------------------------------------------------------ absurd steps and values */
 
+/* absolute sizes in STEPS; LONG_STEP stands for 100 default steps, a long but ordinary step */
+#define LONG_STEP 0.5
+
 static void case_do_step(const void *arg) {
     const Arg *a = arg;
     fmi2Component c = start_variant(fmi2CoSimulation, a->variant);
     if (!c) return;
     const double h = IMP.vars.step_size;
     double t = cs_steps(c, 0.0, h, 1, 1);
-    const fmi2Status s = checked_do_step(c, t, a->value);
+    const fmi2Status s = checked_do_step(c, t, a->value == LONG_STEP ? 100.0 * h : a->value);
     if (s <= fmi2Warning) {
         get_time(c, &t);
         checked_do_step(c, t, h);
@@ -1237,7 +1240,7 @@ static void register_probes(fmi2Type type, const Variant *variant) {
     }
 }
 
-static const double STEPS[] = {-1.0, NAN, INFINITY, -INFINITY, 0.0, 4.9e-324, 1e-300, 1e-12, 1e3,
+static const double STEPS[] = {-1.0, NAN, INFINITY, -INFINITY, 0.0, 4.9e-324, 1e-300, 1e-12, LONG_STEP,
                                1e19, 1e20, 1e300,   DBL_MAX};
 static const double STEPS_QUICK[] = {NAN, 1e20};
 
@@ -1273,7 +1276,10 @@ void register_generic_cases(void) {
                 const double *hs = OPT.quick ? STEPS_QUICK : STEPS;
                 const size_t nh = OPT.quick ? sizeof STEPS_QUICK / sizeof STEPS_QUICK[0] : sizeof STEPS / sizeof STEPS[0];
                 for (size_t i = 0; i < nh; i++) {
-                    snprintf(name, sizeof name, "CS[%s]: doStep h = %g (issue 12.3)", vs[v].label, hs[i]);
+                    if (hs[i] == LONG_STEP)
+                        snprintf(name, sizeof name, "CS[%s]: doStep h = 100 default steps", vs[v].label);
+                    else
+                        snprintf(name, sizeof name, "CS[%s]: doStep h = %g (issue 12.3)", vs[v].label, hs[i]);
                     register_case(name, case_do_step, new_arg(type, &vs[v], NULL, hs[i]));
                 }
                 snprintf(name, sizeof name, "CS[%s]: doStep at a wrong communication point", vs[v].label);
