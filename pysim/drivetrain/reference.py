@@ -254,6 +254,7 @@ def simulate(params: DrivetrainParameters, y0: Sequence[float], t_stop: float, s
         out[next_sample] = y
         next_sample += 1
     n_periods = math.ceil(t_stop / Tm - 1e-12)
+    k = float(stiffness_vec(params, np.array([0.0]))[0])
     for n in range(n_periods):
         for t_a, t_b, k in ((n * Tm, n * Tm + sw, g.km * (1 + g.a)), (n * Tm + sw, (n + 1) * Tm, g.km * (1 - g.b))):
             t_b = min(t_b, t_stop)
