@@ -1,4 +1,6 @@
 # The drivetrain co-simulation (issue 9): SSP system of FMUs run on third-party engines.
+# Its FMUs (SpurGearTorsional, DriveMotor, ShaftLoad) are model folders in fmu_build/,
+# built with the others by mk/fmu.mk.
 # ecospy's wheel ships its proxyfmu and ecos executables without the execute bit;
 # the engine spawns proxyfmu, so set the bit once the package is installed.
 
@@ -9,3 +11,17 @@ $(ECOS_BIN_STAMP): $(STAMP)
 	touch $@
 
 TEST_PREREQUISITES += $(ECOS_BIN_STAMP)
+
+.PHONY: drivetrain drivetrain-study
+
+# The default case (start-up of the Modelica example's drivetrain, 0.1 s, step Tm/64)
+# on libcosim and on an FMU container run by fmpy: CSV and figure in results/drivetrain/.
+drivetrain: setup $(ECOS_BIN_STAMP)
+	$(PY) -m pysim.drivetrain --engine libcosim --out results/drivetrain
+	$(PY) -m pysim.drivetrain --engine container --out results/drivetrain
+
+# The convergence study (Tm/8 ... Tm/512 on every engine, both gear solvers): tables in
+# results/drivetrain_study/.
+drivetrain-study: setup $(ECOS_BIN_STAMP)
+	$(PY) -m pysim.drivetrain.study --out results/drivetrain_study
+	$(PY) -m pysim.drivetrain.study --out results/drivetrain_study --solver cvode

@@ -5,9 +5,10 @@
     gear pair at its defaults) driven by the DC motor, starting at the static
     operating point (torques balanced, springs statically loaded, no mesh
     vibration).  The mesh excitation then sets in with tooth separations and
-    impacts; the response drifts through a long, impact-driven transient, so
-    a convergence study on it keeps to a horizon shorter than its
-    predictability time: 16 mesh periods (25 ms).
+    impacts in the first few milliseconds before the motion settles into
+    permanent contact; the default horizon, 64 mesh periods (0.1 s), shows
+    both.  Its response through the impacts depends sensitively on every
+    error, which is why the convergence study uses the periodic case.
 ``periodic``
     A heavier load (200 N.m) with the motor voltage raised to keep about
     150 rad/s: the mean mesh force is then large enough that the teeth stay in
@@ -70,7 +71,7 @@ def _loaded(load_torque: float) -> DrivetrainParameters:
 def startup() -> Case:
     """The Modelica example's drivetrain from its static operating point."""
     params = DrivetrainParameters()
-    return Case("startup", params, static_operating_point(params), 16)
+    return Case("startup", params, static_operating_point(params), 64)
 
 
 @lru_cache(maxsize=1)

@@ -1,5 +1,9 @@
 """Convergence of the drivetrain co-simulation against the monolithic reference.
 
+Engines: libcosim, Ecos and the container (all hold inputs over a step) and,
+for first-order hold through the FMUs' input derivatives, the extrapolating
+Jacobi master of :mod:`pysim.drivetrain.extrapolating`.
+
 For each engine and communication step ``Tm / n`` the study runs the case,
 integrates the reference at the engine's own communication points and
 measures the largest error of the speeds ``w1``, ``w2`` and of the mesh force
@@ -29,12 +33,16 @@ import numpy as np
 
 from pysim.drivetrain import cases
 from pysim.drivetrain.cases import Case
+from pysim.drivetrain.drivetrain import SIGNALS, drivetrain_system
 from pysim.drivetrain.engines import RunResult
+from pysim.drivetrain.extrapolating import run_extrapolating
 from pysim.drivetrain.reference import SWITCH_SLACK, simulate, stiffness_vec
 from pysim.drivetrain.runner import run_case
 
 #: Communication steps per mesh period of the full study (Tm/8 ... Tm/512).
 STEPS_PER_PERIOD = (8, 16, 32, 64, 128, 256, 512)
+#: The Jacobi master of :mod:`pysim.drivetrain.extrapolating`, with and without input derivatives.
+MASTERS = ("jacobi-extrapolating", "jacobi-hold")
 #: Distance (fraction of Tm) from a stiffness switch under which a sample is left out of the mesh force error.
 SWITCH_EXCLUSION = 1e-6
 
@@ -161,7 +169,12 @@ def convergence(case: Case, engines: Sequence[str], steps_per_period: Sequence[i
     stop = periods * case.params.gear.mesh_period
     for engine in engines:
         for n in steps_per_period:
-            result = run_case(case, engine, case.params.gear.mesh_period / n, stop, workdir / f"{engine}_{n}", solver)
+            h = case.params.gear.mesh_period / n
+            if engine in MASTERS:
+                result = run_extrapolating(drivetrain_system(case, solver), SIGNALS, h, stop,
+                                           hold=engine == "jacobi-hold")
+            else:
+                result = run_case(case, engine, h, stop, workdir / f"{engine}_{n}", solver)
             rows.append(compare(case, result, solver, n))
     return rows
 
@@ -197,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
 
     p = argparse.ArgumentParser(prog="python -m pysim.drivetrain.study", description="drivetrain convergence study")
     p.add_argument("--out", type=Path, default=Path("results/drivetrain_study"))
-    p.add_argument("--engines", nargs="+", default=["libcosim", "ecos", "container"])
+    p.add_argument("--engines", nargs="+", default=["libcosim", "ecos", "container", "jacobi-extrapolating"])
     p.add_argument("--solver", default="exact")
     p.add_argument("--periods", type=int, default=8, help="horizon in mesh periods")
     args = p.parse_args(argv)
