@@ -346,7 +346,7 @@ N_LONG = 10**6
 
 
 def test_stiffness_switch_does_not_drift_over_a_million_periods(slaves):
-    """After one doStep of 10^6 periods, k still switches at n T + (eps - 1) T, probed +-1e-9 away.
+    """After 10^6 periods (ten doSteps of the longest allowed 10^5), k still switches at n T + (eps - 1) T, probed +-1e-9 away.
 
     Fm = 1 keeps the pair mostly in drive-side contact, where the exact
     solver is cheapest (~3 s for 10^6 periods when written).
@@ -354,7 +354,8 @@ def test_stiffness_switch_does_not_drift_over_a_million_periods(slaves):
     params = GearParams(Omega=1.7, Fm=1.0)
     s = slaves("CS").initialize(params)
     T, sw, d = params.period, params.switch_offset, 1e-9
-    s.step(N_LONG * T)
+    for _ in range(10):
+        s.step(N_LONG // 10 * T)
     assert s.get("time") == pytest.approx(N_LONG * T, rel=1e-15)
     assert s.get("k") == 1 + params.a, "a whole number of periods ends at the start of a double-tooth segment"
     for dt, k in ((sw - d, 1 + params.a), (2 * d, 1 - params.b), (T - sw - 2 * d, 1 - params.b),

@@ -132,15 +132,15 @@ def test_every_single_byte_corruption_is_refused(serialized):
 # ---------------------------------------------------------------- bad input
 
 RANGE_CASES = [
-    ("zeta", -0.1, "zeta >= 0"),
-    ("Omega", 0.0, "Omega > 0"),
-    ("Omega", -1.0, "Omega > 0"),
+    ("zeta", -0.1, "0 <= zeta <= 1e4"),
+    ("Omega", 0.0, "0.01 <= Omega <= 100"),
+    ("Omega", -1.0, "0.01 <= Omega <= 100"),
     ("eps", 1.0, "1 < eps < 2"),
     ("eps", 2.0, "1 < eps < 2"),
-    ("a", -1.0, "a > -1"),
-    ("b", 1.0, "b < 1"),
-    ("rtol", 0.0, "rtol > 0"),
-    ("atol", -1.0, "atol > 0"),
+    ("a", -1.0, "-1 < a <= 100"),
+    ("b", 1.0, "-100 <= b < 1"),
+    ("rtol", 0.0, "1e-14 <= rtol <= 0.01"),
+    ("atol", -1.0, "1e-20 <= atol <= 1"),
 ]
 FINITE_NAMES = ("zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi", "rtol", "atol", "X", "V")
 FINITE_CASES = [(n, v, "finite") for n in FINITE_NAMES for v in (math.nan, math.inf, -math.inf)]

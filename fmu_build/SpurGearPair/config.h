@@ -16,6 +16,7 @@
 #define MODEL_GUID "{6c1f0d2e-8a4b-4f5e-9b7a-2388099c6c0c}"
 #define N_STATES 2
 #define N_EVENT_INDICATORS 2
+#define MODEL_HAS_RANGE_CHECKS
 #define MODEL_PARTIALS "unknowns are der(X), der(V), k, f, Fmesh; knowns X, V"
 
 typedef enum {
@@ -66,6 +67,8 @@ typedef enum { PHASE_DOUBLE = 0, PHASE_SINGLE = 1 } StiffnessPhase;
     FIELD(double, zeta, ) FIELD(double, Omega, ) FIELD(double, Fm, ) FIELD(double, Fah, )          \
     FIELD(double, a, ) FIELD(double, b, ) FIELD(double, eps, ) FIELD(double, phi, )                 \
     FIELD(double, rtol, ) FIELD(double, atol, )                                                     \
+    /* phi reduced to [-pi, pi] with libm's exact argument reduction */                             \
+    FIELD(double, phi_reduced, )                                                                    \
     FIELD(int, solver, )                                                                            \
     /* continuous states */                                                                         \
     FIELD(double, X, ) FIELD(double, V, )                                                           \

@@ -131,19 +131,34 @@ static State advance_state(const LinearPiece *L, const ModelData *m, State y0, S
         *E = (Mat2){1.0, h * f1, 0.0, 1.0 + em};
     } else {
         p1.x += L->c0 / L->kappa;
-        double eC, eS;
         if (L->underdamped) {
             const double d = exp(-zeta * h);
             const double wh = L->w * h;
-            eC = d * cos(wh);
-            eS = d * sin(wh) / L->w;
+            const double eC = d * cos(wh), eS = d * sin(wh) / L->w;
+            *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
         } else {
-            /* written with decaying exponentials only, so large damping cannot overflow */
-            const double lo = exp(-(L->mu + zeta) * h), z = 2.0 * L->mu * h;
-            eC = 0.5 * (exp((L->mu - zeta) * h) + lo);
-            eS = lo * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+            /* Critically or overdamped: decay rates slow = kappa / (zeta + mu)
+             * (written so, not zeta - mu, to avoid cancellation) and fast =
+             * zeta + mu, e1 = exp(-slow h), e2 = exp(-fast h). Only decaying
+             * exponentials appear, so no zeta can overflow, and
+             *   E = [(fast e1 - slow e2) / d, eS; -kappa eS, (fast e2 - slow e1) / d]
+             * with d = 2 mu and eS = (e1 - e2) / d; near critical damping
+             * (d h small) eS = e2 h expm1(d h) / (d h) and the diagonal is
+             * e1 + slow eS, e1 - fast eS, free of the division by d. */
+            const double fast = zeta + L->mu, slow = L->kappa / fast, d = 2.0 * L->mu, z = d * h;
+            const double e1 = exp(-slow * h), e2 = exp(-fast * h);
+            double eS, e11, e22;
+            if (z < 1.0) {
+                eS = e2 * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+                e11 = e1 + slow * eS;
+                e22 = e1 - fast * eS;
+            } else {
+                eS = (e1 - e2) / d;
+                e11 = (fast * e1 - slow * e2) / d;
+                e22 = (fast * e2 - slow * e1) / d;
+            }
+            *E = (Mat2){e11, eS, -L->kappa * eS, e22};
         }
-        *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
     }
     const double hx = y0.x - p0.x, hv = y0.v - p0.v;
     const State y = {E->e11 * hx + E->e12 * hv + p1.x, E->e21 * hx + E->e22 * hv + p1.v};
@@ -158,11 +173,23 @@ static State apply_generator(const LinearPiece *L, double zeta, State y) {
 /* Bounds b[n] on |d^n X / dt^n|, n = 2, 3, 4, over [0, H] from the current
  * point; yh0 is the homogeneous part (state minus particular). Each
  * derivative of the homogeneous part is itself a homogeneous solution, whose
- * magnitude is at most |x0| + |zeta x0 + v0| min(t, 1/w). */
+ * magnitude is at most |x0| + |zeta x0 + v0| min(t, 1/w) (underdamped) or
+ * min(t, 1/(2 mu)) (overdamped). */
 static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double b[5]) {
     const double zeta = m->zeta, W = m->Omega;
     double smax = H;
     if (L->underdamped && 1.0 / L->w < smax) smax = 1.0 / L->w;
+    /* Heavy damping over the piece (2 zeta H > 1; lighter damping keeps the
+     * plain bounds, and with them its results to the last bit):
+     * - overdamped, exp(-zeta t) sinh(mu t) / mu <= min(t, 1 / (2 mu));
+     * - free flight, measured from the terminal-velocity line X = c0 t / (2 zeta),
+     *   whose derivatives of order >= 2 vanish; the rest is homogeneous and
+     *   decays, so the constant force adds no curvature of its own.
+     * Without them heavy damping forces steps of order 1 / zeta. */
+    const int heavy = 2.0 * zeta * H > 1.0;
+    if (heavy && !L->underdamped && L->mu > 0.0 && 0.5 / L->mu < smax) smax = 0.5 / L->mu;
+    const int terminal = heavy && L->kappa == 0.0;
+    if (terminal) yh0.v -= L->c0 / (2.0 * zeta);
     State z = apply_generator(L, zeta, yh0);
     double Wn = W, decay = 1.0; /* W^n, (2 zeta)^(n-2) */
     for (int n = 2; n <= 4; n++) {
@@ -173,7 +200,7 @@ static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh
             hn += Wn * L->amp;
         else /* n-th derivative of h cos(theta): at most n W^(n-1) + W^n h */
             hn += fabs(L->resonance) * (n * Wn / W + Wn * H);
-        if (L->kappa == 0.0) /* the constant force's response: c0 (-2 zeta)^(n-2) exp(-2 zeta t) */
+        if (L->kappa == 0.0 && !terminal) /* undamped: the constant force's response c0 t^2 / 2 */
             hn += fabs(L->c0) * decay;
         decay *= 2.0 * zeta;
         /* a relative margin covers rounding in the bound itself */
@@ -240,7 +267,7 @@ static double locate_crossing(const LinearPiece *L, const ModelData *m, double o
     for (int i = 0; i < MAX_BISECTIONS && hi - lo > 0.0; i++) {
         const double mid = 0.5 * (lo + hi);
         if (mid <= lo || mid >= hi) break;
-        const Phase end = phase_at(m->Omega * (o + mid) + m->phi);
+        const Phase end = phase_at(m->Omega * (o + mid) + m->phi_reduced);
         const State y = advance_state(L, m, y0, p0, &end, mid, &E);
         if (bd->sign * (y.x - bd->level) >= 0.0)
             lo = mid;
@@ -283,7 +310,7 @@ static void point_at(Walk *w, double o, double o_stop, Point *p) {
     p->L = &w->s->piece[m->phase][m->contact + 1];
     p->o = o;
     p->H = o_stop - o;
-    p->ph = phase_cached(&w->cache, w->W * o + m->phi);
+    p->ph = phase_cached(&w->cache, w->W * o + m->phi_reduced);
     p->p0 = particular_start(p->L, w->W, p->ph);
     p->acc = p->L->c0 + w->A * p->ph->sn - p->L->kappa * w->y.x - 2.0 * w->zeta * w->y.v;
     p->nb = region_boundaries(m->contact, p->bd);
@@ -335,7 +362,7 @@ static double take_crossing(Walk *w, const Point *p, const Boundary *b) {
     if (dt > p->H) dt = p->H;
     if (dt > 0.0) {
         Mat2 E;
-        const Phase *end = phase_cached(&w->cache, w->W * (o + dt) + w->m->phi);
+        const Phase *end = phase_cached(&w->cache, w->W * (o + dt) + w->m->phi_reduced);
         w->y = advance_state(p->L, w->m, w->y, p->p0, end, dt, &E);
         apply_flow(w, &E);
         o += dt;
@@ -379,13 +406,13 @@ static double take_step(Walk *w, const Point *p, double step, double o_stop) {
     ModelData *m = w->m;
     const double o = p->o;
     Mat2 E;
-    const Phase *end = phase_cached(&w->cache, w->W * (o + step) + m->phi);
+    const Phase *end = phase_cached(&w->cache, w->W * (o + step) + m->phi_reduced);
     State yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
     for (int j = 0; j < p->nb; j++) {
         if (p->bd[j].sign * (yn.x - p->bd[j].level) < -TOL_CONTACT) {
             /* only a forced minimum step can jump a boundary: find where */
             step = locate_crossing(p->L, m, o, w->y, p->p0, &p->bd[j], step);
-            end = phase_cached(&w->cache, w->W * (o + step) + m->phi);
+            end = phase_cached(&w->cache, w->W * (o + step) + m->phi_reduced);
             yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
         }
     }

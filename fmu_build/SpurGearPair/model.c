@@ -10,6 +10,32 @@
 #include "gear_model.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
+static const double PI = 3.1415926535897932384626433832795;
+
+/* The ranges on which both integrators were measured to be right and to
+ * finish a step in bounded time (fmu_build/SpurGearPair/INTERFACE.md,
+ * "Allowed ranges"; modelDescription.xml min/max). */
+#define ZETA_MAX 1e4
+#define OMEGA_MIN 0.01
+#define OMEGA_MAX 100.0
+#define FM_MAX 100.0
+#define FAH_MAX 100.0
+#define A_MAX 100.0
+#define B_MIN (-100.0)
+#define STATE_MAX 1e6
+#define RTOL_MIN 1e-14
+#define RTOL_MAX 1e-2
+#define ATOL_MIN 1e-20
+#define ATOL_MAX 1.0
+/* time: |tau| up to 1e12 mesh periods, so that the period index and the
+ * time as a double stay exact integers and finite */
+#define PERIOD_INDEX_MAX 1e12
+/* longest communication step: whole excitation periods and time units of
+ * tau, per integrator (each bounds the work of one doStep) */
+#define EXACT_STEP_PERIODS_MAX 1e5
+#define EXACT_STEP_TAU_MAX 1e6
+#define CVODE_STEP_PERIODS_MAX 1e3
+#define CVODE_STEP_TAU_MAX 1e4
 
 #define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
 #define REAL_COMPUTED(name) {name, VAR_REAL, ACCESS_READ, VAR_COMPUTED}
@@ -75,7 +101,7 @@ int gear_region_entered(int level, int direction) {
 }
 
 double gear_forcing(const ModelData *m, double offset) {
-    return m->Fm + m->Fah * m->Omega * m->Omega * sin(m->Omega * offset + m->phi);
+    return m->Fm + m->Fah * m->Omega * m->Omega * sin(m->Omega * offset + m->phi_reduced);
 }
 
 void gear_derivatives(const ModelData *m, double offset, double x, double v, int region, StiffnessPhase phase,
@@ -124,8 +150,29 @@ void model_set_time(ModelData *m, double time) {
     } else if (fabs(offset - gear_switch_offset(m)) < slack) {
         offset = gear_switch_offset(m);
     }
+    /* out of range: clamped just beyond it, which model_validate refuses */
+    if (!(fabs(n) <= PERIOD_INDEX_MAX)) n = n > 0.0 ? PERIOD_INDEX_MAX + 1.0 : -PERIOD_INDEX_MAX - 1.0;
     m->period_index = (int64_t)n;
     m->offset = offset;
+}
+
+const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    const double limit = PERIOD_INDEX_MAX * gear_period(m);
+    if (!(fabs(time) <= limit))
+        snprintf(msg, (size_t)len, "time = %.17g is outside the allowed range: |time| <= %g (1e12 periods of 2 pi / Omega)",
+                 time, limit);
+    return fabs(time) <= limit ? NULL : msg;
+}
+
+const char *model_check_states(const double x[], char *msg, int len) {
+    static const char *names[N_STATES] = {"X", "V"};
+    for (int i = 0; i < N_STATES; i++)
+        if (!(fabs(x[i]) <= STATE_MAX)) {
+            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: |%s| <= %g", names[i], x[i], names[i],
+                     STATE_MAX);
+            return msg;
+        }
+    return NULL;
 }
 
 /* ------------------------------------------------------------ life cycle */
@@ -139,6 +186,7 @@ void model_set_defaults(ModelData *m) {
     m->b = 0.414;
     m->eps = 1.68;
     m->phi = 0.0;
+    m->phi_reduced = 0.0;
     m->rtol = 1e-10;
     m->atol = 1e-12;
     m->solver = SOLVER_EXACT;
@@ -173,17 +221,31 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
     };
     for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
         REFUSE(!isfinite(reals[i].value), reals[i].name, reals[i].value, "a finite number");
-    REFUSE(m->zeta < 0.0, "zeta", m->zeta, "zeta >= 0");
-    REFUSE(m->Omega <= 0.0, "Omega", m->Omega, "Omega > 0");
+    REFUSE(!(m->zeta >= 0.0 && m->zeta <= ZETA_MAX), "zeta", m->zeta, "0 <= zeta <= 1e4");
+    REFUSE(!(m->Omega >= OMEGA_MIN && m->Omega <= OMEGA_MAX), "Omega", m->Omega, "0.01 <= Omega <= 100");
+    REFUSE(!(fabs(m->Fm) <= FM_MAX), "Fm", m->Fm, "|Fm| <= 100");
+    REFUSE(!(fabs(m->Fah) <= FAH_MAX), "Fah", m->Fah, "|Fah| <= 100");
     REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
-    REFUSE(m->a <= -1.0, "a", m->a, "a > -1 (double-tooth stiffness 1 + a must be positive)");
-    REFUSE(m->b >= 1.0, "b", m->b, "b < 1 (single-tooth stiffness 1 - b must be positive)");
-    REFUSE(m->rtol <= 0.0, "rtol", m->rtol, "rtol > 0");
-    REFUSE(m->atol <= 0.0, "atol", m->atol, "atol > 0");
+    REFUSE(!(m->a > -1.0 && m->a <= A_MAX), "a", m->a,
+           "-1 < a <= 100 (double-tooth stiffness 1 + a must be positive)");
+    REFUSE(!(m->b < 1.0 && m->b >= B_MIN), "b", m->b,
+           "-100 <= b < 1 (single-tooth stiffness 1 - b must be positive)");
+    REFUSE(!(m->rtol >= RTOL_MIN && m->rtol <= RTOL_MAX), "rtol", m->rtol, "1e-14 <= rtol <= 0.01");
+    REFUSE(!(m->atol >= ATOL_MIN && m->atol <= ATOL_MAX), "atol", m->atol, "1e-20 <= atol <= 1");
+    REFUSE(!(fabs(m->X) <= STATE_MAX), "X", m->X, "|X| <= 1e6");
+    REFUSE(!(fabs(m->V) <= STATE_MAX), "V", m->V, "|V| <= 1e6");
     REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
            "1 (CVODE) or 2 (exact piecewise-linear)");
+    REFUSE(m->solver == SOLVER_CVODE && !cvode_driver_available(), "solver", m->solver,
+           "2 (exact piecewise-linear): this binary was built without CVODE (-DFMU_WITH_CVODE, SUNDIALS 6.x)");
+    REFUSE(!((double)llabs(m->period_index) <= PERIOD_INDEX_MAX), "time / (2 pi / Omega)",
+           (double)m->period_index, "at most 1e12 periods from 0");
     return NULL;
 }
+
+/* phi itself where |phi| <= pi (so that ordinary phases are used exactly as
+ * given), else the same angle in [-pi, pi] from libm's exact reduction. */
+static double reduced_phase(double phi) { return fabs(phi) <= PI ? phi : atan2(sin(phi), cos(phi)); }
 
 const char *model_check_restored(const ModelData *m) {
     if (m->contact < -1 || m->contact > 1) return "contact outside -1, 0, 1";
@@ -198,10 +260,20 @@ const char *model_check_restored(const ModelData *m) {
             if (!isfinite(m->step_jac[i][j])) return "non-finite step Jacobian";
     if (m->step_jac_exp < -1000000 || m->step_jac_exp > 1000000) return "step Jacobian exponent out of range";
     if (!isfinite(model_get_time(m))) return "time is not finite";
+    if (!(fabs(hypot(m->tan_x, m->tan_v) - 1.0) <= 1e-9)) return "the tangent vector is not a unit vector";
+    if (m->phi_reduced != reduced_phase(m->phi)) return "the reduced phase does not match phi";
+    /* the contact region must be the one X is in, up to the distance an
+     * importer's root finder may stop short of or beyond X = +-1 */
+    const double reach = 1e-4;
+    if ((m->contact == 0 && fabs(m->X) > 1.0 + reach) || (m->contact == 1 && m->X < 1.0 - reach) ||
+        (m->contact == -1 && m->X > -1.0 + reach))
+        return "the contact state does not match X";
+    if (!(m->x_min <= m->x_max)) return "Xmin > Xmax";
     return NULL;
 }
 
 void model_initialize(ModelData *m, double start_time) {
+    m->phi_reduced = reduced_phase(m->phi);
     model_set_time(m, start_time);
     m->phase = gear_phase_at(m, m->offset);
     m->contact = gear_region_of(m->X);
@@ -392,6 +464,17 @@ void model_workspace_prepare(void *work, const ModelData *m) { exact_setup(&((Ge
 int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     GearWork *w = work;
     const double T = gear_period(m);
+    const int exact = m->solver == SOLVER_EXACT;
+    const double periods_max = exact ? EXACT_STEP_PERIODS_MAX : CVODE_STEP_PERIODS_MAX;
+    const double h_max = fmin(periods_max * T, exact ? EXACT_STEP_TAU_MAX : CVODE_STEP_TAU_MAX);
+    if (!(h <= h_max)) {
+        snprintf(msg, (size_t)len,
+                 "communicationStepSize = %.17g is outside the allowed range: at most %.17g with solver = %d "
+                 "(%g excitation periods or %g time units, whichever is shorter); take several steps",
+                 h, h_max, m->solver, periods_max, exact ? EXACT_STEP_TAU_MAX : CVODE_STEP_TAU_MAX);
+        return 1;
+    }
+    if (model_check_time(m, model_get_time(m) + h, msg, len)) return 1;
     /* the target is taken relative to the FMU's own time, so whole periods
      * land exactly on period boundaries */
     const double ahead = m->offset + h;
@@ -405,7 +488,7 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     }
     const int64_t n_end = m->period_index + (int64_t)whole;
     gear_reset_step_diagnostics(m);
-    if (m->solver == SOLVER_EXACT) return exact_advance(&w->exact, m, n_end, offset_end, msg, len);
+    if (exact) return exact_advance(&w->exact, m, n_end, offset_end, msg, len);
     if (!w->cvode) {
         snprintf(msg, (size_t)len, "solver = 1 (CVODE) is not available: this binary was built without CVODE");
         return 1;

@@ -38,10 +38,12 @@ typedef struct {
     double start_time;
 } Instance;
 
-/* What an FMU state holds: the model data and the mode it was taken in. */
+/* What an FMU state holds: the model data, the mode it was taken in and the
+ * interface of the instance it came from (a state is only valid there). */
 typedef struct {
     ModelData m;
     ModelState state;
+    fmi2Type type;
 } SavedState;
 
 /* ----------------------------------------------------------- messages */
@@ -80,6 +82,20 @@ static const char *state_name(ModelState s) {
     }
 }
 
+#ifndef MODEL_HAS_RANGE_CHECKS
+static const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    (void)m, (void)time, (void)msg, (void)len;
+    return NULL;
+}
+
+static const char *model_check_states(const double x[], char *msg, int len) {
+    (void)x, (void)msg, (void)len;
+    return NULL;
+}
+#endif
+
+static const char *type_name(fmi2Type t) { return t == fmi2CoSimulation ? "Co-Simulation" : "Model Exchange"; }
+
 /* Every entry point starts here: a null instance or a call in the wrong
  * state is an error, never undefined behaviour. */
 #define ENTER(c, fn, allowed)                                                                       \
@@ -87,6 +103,12 @@ static const char *state_name(ModelState s) {
     if (!inst) return fmi2Error;                                                                    \
     if (!(inst->state & (allowed)))                                                                 \
         return refuse(inst, fn, "not allowed in state %s", state_name(inst->state));
+
+/* Functions of one interface only. */
+#define ONLY_FOR(type_wanted, fn)                                                                   \
+    if (inst->type != (type_wanted))                                                                \
+        return refuse(inst, fn, "is a %s function; this instance is %s", type_name(type_wanted),     \
+                      type_name(inst->type));
 
 #define NEED(ptr, fn, what)                                                                         \
     if ((ptr) == NULL) return refuse(inst, fn, "%s is a null pointer", what);
@@ -211,6 +233,8 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     if (toleranceDefined && !(tolerance > 0.0 && isfinite(tolerance)))
         return refuse(inst, "fmi2SetupExperiment", "tolerance = %g is outside the allowed range: tolerance > 0",
                       tolerance);
+    char msg[256];
+    if (model_check_time(&inst->m, startTime, msg, sizeof msg)) return refuse(inst, "fmi2SetupExperiment", "%s", msg);
     inst->start_time = startTime;
     if (toleranceDefined) model_apply_tolerance(&inst->m, tolerance);
     settle(inst);
@@ -256,10 +280,17 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     ENTER(c, "fmi2GetReal", ST_ANY)
     if (nvr == 0) return fmi2OK;
     NEED(vr, "fmi2GetReal", "vr") NEED(value, "fmi2GetReal", "value")
-    for (size_t i = 0; i < nvr; i++)
+    fmi2Status status = fmi2OK;
+    for (size_t i = 0; i < nvr; i++) {
         if (!get_real(inst, vr[i], &value[i]))
             return refuse(inst, "fmi2GetReal", "%u is not the value reference of a Real variable", vr[i]);
-    return fmi2OK;
+        if (!isfinite(value[i])) {
+            log_msg(inst, fmi2Warning, "logStatusWarning", "fmi2GetReal: %s = %g is beyond the double range",
+                    variable_name(vr[i]), value[i]);
+            status = fmi2Warning;
+        }
+    }
+    return status;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
@@ -346,7 +377,7 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* The serialized form: magic, the model's GUID, the mode, then every member
  * of the model data packed in field order (no padding, so equal states give
  * equal bytes), then an FNV-1a checksum of everything before it. */
-static const char SERIAL_MAGIC[8] = {'F', 'M', 'U', 'S', 'T', 'A', 'T', '1'};
+static const char SERIAL_MAGIC[8] = {'F', 'M', 'U', 'S', 'T', 'A', 'T', '2'};
 
 typedef struct {
     size_t offset, size;
@@ -365,7 +396,7 @@ static size_t packed_model_size(void) {
 }
 
 static size_t serial_size(void) {
-    return sizeof SERIAL_MAGIC + GUID_BYTES + sizeof(int32_t) + packed_model_size() + sizeof(uint64_t);
+    return sizeof SERIAL_MAGIC + GUID_BYTES + 2 * sizeof(int32_t) + packed_model_size() + sizeof(uint64_t);
 }
 
 static uint64_t checksum(const unsigned char *bytes, size_t n) {
@@ -382,9 +413,11 @@ static void serialize(const SavedState *s, unsigned char *out) {
     out += sizeof SERIAL_MAGIC;
     memcpy(out, MODEL_GUID, GUID_BYTES);
     out += GUID_BYTES;
-    const int32_t mode = (int32_t)s->state;
+    const int32_t mode = (int32_t)s->state, type = (int32_t)s->type;
     memcpy(out, &mode, sizeof mode);
     out += sizeof mode;
+    memcpy(out, &type, sizeof type);
+    out += sizeof type;
     for (int i = 0; i < N_MODEL_FIELDS; i++) {
         memcpy(out, (const char *)&s->m + model_fields[i].offset, model_fields[i].size);
         out += model_fields[i].size;
@@ -394,21 +427,31 @@ static void serialize(const SavedState *s, unsigned char *out) {
 static void deserialize(const unsigned char *in, SavedState *s) {
     memset(s, 0, sizeof *s);
     in += sizeof SERIAL_MAGIC + GUID_BYTES;
-    int32_t mode;
+    int32_t mode, type;
     memcpy(&mode, in, sizeof mode);
     in += sizeof mode;
+    memcpy(&type, in, sizeof type);
+    in += sizeof type;
     s->state = (ModelState)mode;
+    s->type = (fmi2Type)type;
     for (int i = 0; i < N_MODEL_FIELDS; i++) {
         memcpy((char *)&s->m + model_fields[i].offset, in, model_fields[i].size);
         in += model_fields[i].size;
     }
 }
 
-/* Everything a restored state must satisfy besides the model's own checks. */
-static const char *saved_state_problem(const SavedState *s) {
+/* Everything a restored state must satisfy besides the model's own checks,
+ * for an instance of the given type. */
+static const char *saved_state_problem(const SavedState *s, fmi2Type type) {
     const ModelState known = ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE |
                              ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
+    const ModelState me_only = ST_EVENT | ST_CONTINUOUS, cs_only = ST_STEP_COMPLETE | ST_STEP_FAILED;
+    if (s->type != fmi2ModelExchange && s->type != fmi2CoSimulation) return "unknown FMU type";
+    if (s->type != type)
+        return s->type == fmi2CoSimulation ? "it was taken from a Co-Simulation instance, this one is Model Exchange"
+                                           : "it was taken from a Model Exchange instance, this one is Co-Simulation";
     if (s->state == 0 || (s->state & ~known) || (s->state & (s->state - 1))) return "unknown mode";
+    if (s->state & (s->type == fmi2CoSimulation ? me_only : cs_only)) return "mode of the other FMU type";
     return model_check_restored(&s->m);
 }
 
@@ -419,6 +462,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     if (!s) return refuse(inst, "fmi2GetFMUstate", "out of memory");
     memcpy(&s->m, &inst->m, sizeof s->m);
     s->state = inst->state;
+    s->type = inst->type;
     *FMUstate = s;
     return fmi2OK;
 }
@@ -427,6 +471,10 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     ENTER(c, "fmi2SetFMUstate", ST_ANY)
     NEED(FMUstate, "fmi2SetFMUstate", "FMUstate")
     const SavedState *s = FMUstate;
+    char msg[256];
+    const char *problem = model_validate(&s->m, msg, sizeof msg);
+    if (!problem) problem = saved_state_problem(s, inst->type);
+    if (problem) return refuse(inst, "fmi2SetFMUstate", "the FMU state is not valid for this instance: %s", problem);
     memcpy(&inst->m, &s->m, sizeof inst->m);
     inst->state = s->state;
     model_workspace_prepare(inst->work, &inst->m);
@@ -478,7 +526,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     deserialize(in, &candidate);
     char msg[256];
     const char *problem = model_validate(&candidate.m, msg, sizeof msg);
-    if (!problem) problem = saved_state_problem(&candidate);
+    if (!problem) problem = saved_state_problem(&candidate, inst->type);
     if (problem) return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is invalid: %s", problem);
     SavedState *s = *FMUstate ? (SavedState *)*FMUstate : calloc(1, sizeof *s);
     if (!s) return refuse(inst, "fmi2DeSerializeFMUstate", "out of memory");
@@ -554,7 +602,10 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
     ENTER(c, "fmi2SetTime", ST_INSTANTIATED | ST_EVENT | ST_CONTINUOUS)
+    ONLY_FOR(fmi2ModelExchange, "fmi2SetTime")
     if (!isfinite(time)) return refuse(inst, "fmi2SetTime", "time = %g is not a finite number", time);
+    char msg[256];
+    if (model_check_time(&inst->m, time, msg, sizeof msg)) return refuse(inst, "fmi2SetTime", "%s", msg);
     model_set_time(&inst->m, time);
     return fmi2OK;
 }
@@ -564,11 +615,14 @@ fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
 
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
     ENTER(c, "fmi2SetContinuousStates", ST_EVENT | ST_CONTINUOUS)
+    ONLY_FOR(fmi2ModelExchange, "fmi2SetContinuousStates")
     NEED(x, "fmi2SetContinuousStates", "x")
     NEED_N_STATES("fmi2SetContinuousStates", nx)
     for (size_t i = 0; i < nx; i++)
         if (!isfinite(x[i]))
             return refuse(inst, "fmi2SetContinuousStates", "state %zu = %g is not a finite number", i, x[i]);
+    char msg[256];
+    if (model_check_states(x, msg, sizeof msg)) return refuse(inst, "fmi2SetContinuousStates", "%s", msg);
     model_set_states(&inst->m, x);
     return fmi2OK;
 }
@@ -578,6 +632,9 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx
     NEED(derivatives, "fmi2GetDerivatives", "derivatives")
     NEED_N_STATES("fmi2GetDerivatives", nx)
     model_get_derivatives(&inst->m, derivatives);
+    for (size_t i = 0; i < nx; i++)
+        if (!isfinite(derivatives[i]))
+            return refuse(inst, "fmi2GetDerivatives", "derivative %zu = %g is not finite", i, derivatives[i]);
     return fmi2OK;
 }
 
@@ -640,7 +697,10 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    ENTER(c, "fmi2DoStep", ST_STEP_COMPLETE)
+    ENTER(c, "fmi2DoStep", ST_ANY)
+    ONLY_FOR(fmi2CoSimulation, "fmi2DoStep")
+    if (inst->state != ST_STEP_COMPLETE)
+        return refuse(inst, "fmi2DoStep", "not allowed in state %s", state_name(inst->state));
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!(communicationStepSize >= 0.0) || !isfinite(communicationStepSize))
         return refuse(inst, "fmi2DoStep", "communicationStepSize = %g is outside the allowed range: >= 0",
@@ -649,11 +709,23 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     if (!isfinite(currentCommunicationPoint) || fabs(currentCommunicationPoint - now) > 1e-9 * fmax(1.0, fabs(now)))
         return refuse(inst, "fmi2DoStep", "currentCommunicationPoint = %.17g differs from the FMU's time %.17g",
                       currentCommunicationPoint, now);
-    char msg[300];
+    char msg[400];
+    ModelData before;
+    memcpy(&before, &inst->m, sizeof before);
     if (model_do_step(&inst->m, inst->work, communicationStepSize, msg, sizeof msg)) {
+        /* a refused step size leaves the instance as it was; a failed integration is an error */
+        if (model_get_time(&inst->m) == now && !memcmp(&before, &inst->m, sizeof before))
+            return refuse(inst, "fmi2DoStep", "%s", msg);
         inst->state = ST_ERROR;
         return refuse(inst, "fmi2DoStep", "%s", msg);
     }
+    double x[N_STATES];
+    model_get_states(&inst->m, x);
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(x[i])) {
+            inst->state = ST_ERROR;
+            return refuse(inst, "fmi2DoStep", "the step ended in a non-finite state (state %d = %g)", i, x[i]);
+        }
     return fmi2OK;
 }
 

@@ -64,6 +64,15 @@ void model_apply_tolerance(ModelData *m, double tolerance);
 
 double model_get_time(const ModelData *m);
 void model_set_time(ModelData *m, double time);
+#ifdef MODEL_HAS_RANGE_CHECKS
+/* A model whose config.h defines MODEL_HAS_RANGE_CHECKS bounds the time and
+ * the continuous states an importer may set: NULL if the model can represent
+ * this time (fmi2SetupExperiment, fmi2SetTime) or accepts these states
+ * (fmi2SetContinuousStates), else a message. Without it every finite value
+ * is accepted. */
+const char *model_check_time(const ModelData *m, double time, char *msg, int len);
+const char *model_check_states(const double x[], char *msg, int len);
+#endif
 
 /* --------------------------------------------------------------- values */
 
