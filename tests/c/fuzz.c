@@ -166,14 +166,18 @@ static void get_values(Slot *sl) {
     }
 }
 
+/* Ordinary steps are relative to the model's default step (its time unit may
+ * be seconds or a dimensionless time); the absurd ones are absolute. */
 static double random_step(void) {
+    const double h = IMP.vars.step_size;
     const int pick = below(10);
-    if (pick < 7) return IMP.vars.step_size * (0.01 + 2.0 * uniform());
+    if (pick < 7) return h * (0.01 + 2.0 * uniform());
     if (pick < 9) {
-        static const double H[] = {0.0, 1.0, 1e-300, 4.9e-324, 1e19, 1e20, 1e300, DBL_MAX, -1.0, NAN, INFINITY, 1e3, 1e-9};
-        return H[below((int)(sizeof H / sizeof H[0]))];
+        static const double H[] = {0.0, 1e-300, 4.9e-324, 1e19, 1e20, 1e300, DBL_MAX, -1.0, NAN, INFINITY, -INFINITY};
+        const int k = below((int)(sizeof H / sizeof H[0]) + 3);
+        return k == 0 ? h : k == 1 ? 1e3 * h : k == 2 ? 1e-9 * h : H[k - 3];
     }
-    return fabs(log_uniform(-12.0, 4.0));
+    return h * fabs(log_uniform(-12.0, 3.0));
 }
 
 static void do_step(Slot *sl) {

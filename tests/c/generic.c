@@ -656,13 +656,18 @@ static double valid_other_value(const Var *v) {
 }
 
 static fmi2Status set_one(fmi2Component c, const Var *v, double x) {
-    const fmi2Integer i = (fmi2Integer)x;
-    const fmi2Boolean b = x != 0.0;
     switch (v->type) {
     case 'R': return IMP.api.SetReal(c, &v->vr, 1, &x);
     case 'I':
-    case 'E': return IMP.api.SetInteger(c, &v->vr, 1, &i);
-    case 'B': return IMP.api.SetBoolean(c, &v->vr, 1, &b);
+    case 'E': {
+        /* integer variables are only ever given integer values here */
+        const fmi2Integer i = x >= INT_MIN && x <= INT_MAX ? (fmi2Integer)x : 0;
+        return IMP.api.SetInteger(c, &v->vr, 1, &i);
+    }
+    case 'B': {
+        const fmi2Boolean b = x != 0.0;
+        return IMP.api.SetBoolean(c, &v->vr, 1, &b);
+    }
     default: {
         fmi2String s = "x";
         return IMP.api.SetString(c, &v->vr, 1, &s);

@@ -24,9 +24,11 @@ static const ExtraProbe PROBES[] = {
     {"rtol", 1e-16},   {"atol", 1e-30}, {"Fah", 1e3},      {"Omega", 1.0},    {"Omega", 1.0 / 3.0},
 };
 
-/* X after n steps of h with the given settings, or NAN when refused. */
-static double x_after(const Setting *s, int n_settings, double h, int n, fmi2Status *status) {
+/* X after n steps of h with the given settings, or NAN when refused;
+ * *started tells whether the settings passed initialization. */
+static double x_after(const Setting *s, int n_settings, double h, int n, fmi2Status *status, int *started) {
     fmi2Component c = cs_run(s, n_settings, h, n, status);
+    *started = c != NULL;
     const double x = c && *status <= fmi2Warning ? get_real_named(c, "X") : NAN;
     free_instance(c);
     return x;
@@ -51,7 +53,14 @@ static void case_heavy_damping(const void *arg) {
     /* from inside the drive-side contact, where the overdamped piece acts */
     Setting exact[] = {{"solver", 2}, {"zeta", d->zeta}, {"X", 1.5}}, cvode[] = {{"solver", 1}, {"zeta", d->zeta}, {"X", 1.5}};
     fmi2Status se, sc;
-    const double xe = x_after(exact, 3, h, d->steps, &se), xc = x_after(cvode, 3, h, d->steps, &sc);
+    int started_e, started_c;
+    const double xe = x_after(exact, 3, h, d->steps, &se, &started_e), xc = x_after(cvode, 3, h, d->steps, &sc, &started_c);
+    if (!started_e && !started_c) return; /* zeta outside the documented range: refused, which is right */
+    if (started_e != started_c) {
+        violation(V_WRONG, "zeta = %g passes initialization with one solver only (exact: %d, CVODE: %d)", d->zeta,
+                  started_e, started_c);
+        return;
+    }
     if (se > fmi2Warning || sc > fmi2Warning) {
         violation(V_WRONG, "zeta = %g is accepted, but %d doStep(%g) were refused (exact: %s, CVODE: %s)", d->zeta,
                   d->steps, h, status_name(se), status_name(sc));
@@ -71,20 +80,28 @@ typedef struct {
 
 static const PhaseCase PHASES[] = {{100.0, 2}, {100.0, 1}, {1e18, 2}, {1e18, 1}, {1e300, 2}, {1e300, 1}, {-1e300, 2}};
 
+/* The phase phi as an angle in (-pi, pi]: libm's sin and cos reduce their
+ * argument exactly (fmod by the double nearest 2 pi would not: for phi = 1e18
+ * that is off by tens of radians). */
+static double reduced_phase(double phi) { return atan2(sin(phi), cos(phi)); }
+
 static void case_phase_reduction(const void *arg) {
     const PhaseCase *p = arg;
-    const double h = TWO_PI / 0.7;
+    const double h = TWO_PI / 0.7, r = reduced_phase(p->phi);
     Setting big[] = {{"solver", p->solver}, {"phi", p->phi}};
-    Setting reduced[] = {{"solver", p->solver}, {"phi", fmod(p->phi, TWO_PI)}};
+    Setting reduced[] = {{"solver", p->solver}, {"phi", r}};
     fmi2Status sb, sr;
-    const double xb = x_after(big, 2, h, 3, &sb);
-    if (sb > fmi2Warning) return; /* refused: phi outside the documented range */
-    const double xr = x_after(reduced, 2, h, 3, &sr);
-    if (sr > fmi2Warning)
-        violation(V_WRONG, "phi = fmod(%g, 2 pi) = %.17g was refused", p->phi, fmod(p->phi, TWO_PI));
+    int started_b, started_r;
+    const double xb = x_after(big, 2, h, 3, &sb, &started_b);
+    if (!started_b) return; /* refused: phi outside the documented range */
+    const double xr = x_after(reduced, 2, h, 3, &sr, &started_r);
+    if (sb > fmi2Warning)
+        violation(V_WRONG, "phi = %g passed initialization, then 3 x doStep(T) were refused", p->phi);
+    else if (sr > fmi2Warning)
+        violation(V_WRONG, "phi = %.17g (%g reduced to (-pi, pi]) was refused", r, p->phi);
     else if (!close_enough(xb, xr, 1e-8))
-        violation(V_WRONG, "phi = %g gives X = %.12g after 3 periods; phi mod 2 pi = %.17g gives X = %.12g", p->phi, xb,
-                  fmod(p->phi, TWO_PI), xr);
+        violation(V_WRONG, "phi = %g gives X = %.12g after 3 periods; the same angle in (-pi, pi], %.17g, gives X = %.12g",
+                  p->phi, xb, r, xr);
 }
 
 /* ---- issue 12 item 6: crafted states with a valid checksum
@@ -259,7 +276,7 @@ static void register_spurgear_cases(void) {
         register_case(name, case_heavy_damping, &DAMPING[i]);
     }
     for (size_t i = 0; i < sizeof PHASES / sizeof PHASES[0]; i++) {
-        snprintf(name, sizeof name, "SpurGearPair: phi = %g (solver %d) acts as phi mod 2 pi or is refused (issue 12.4)",
+        snprintf(name, sizeof name, "SpurGearPair: phi = %g (solver %d) acts as the same angle in (-pi, pi] or is refused (issue 12.4)",
                  PHASES[i].phi, PHASES[i].solver);
         register_case(name, case_phase_reduction, &PHASES[i]);
     }
