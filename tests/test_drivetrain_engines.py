@@ -93,3 +93,12 @@ def test_run_refuses_bad_step_or_stop(gear_package, step, stop, message):
 def test_unknown_variable_is_an_engine_error(gear_package):
     with pytest.raises(EngineError, match="no variable 'nonexistent'"):
         run("libcosim", gear_package, [("gear", "nonexistent")], 0.1, 1.0)
+
+
+@pytest.mark.parametrize("engine", sorted(ENGINES))
+def test_a_refused_parameter_is_an_engine_error_not_a_crash(engine, fmu_path, tmp_path):
+    """Without the preflight libcosim aborts and the container segfaults on an FMU's refusal."""
+    system = System("Bad", (Component("gear", fmu_path.resolve(), {"Omega": -1.3}),))
+    package = write_ssp(system, tmp_path / "bad")
+    with pytest.raises(EngineError, match="refused its parameters: .*Omega = -1.3 is outside the allowed range"):
+        run(engine, package, [("gear", "X")], 0.1, 1.0)

@@ -17,6 +17,14 @@ reports the initial point):
 
 No master algorithm is written here: the engines decide the order of the
 ``doStep`` calls and the exchange of values.
+
+Before any engine runs, :func:`preflight` instantiates every component with
+fmpy and applies its bound parameters: an FMU that refuses a value then
+gives an :class:`EngineError` with the FMU's own message.  Measured without
+it: libcosim 0.0.6 aborts the whole process on such a refusal (an uncaught
+C++ exception), the fmu-manipulation-toolbox container crashes it
+(segmentation fault), and Ecos carries on and returns results of an FMU that
+was never given its parameters.
 """
 
 from __future__ import annotations
@@ -247,9 +255,64 @@ ENGINES: dict[str, Callable[..., RunResult]] = {
 }
 
 
+#: ctypes callbacks handed to FMUs by :func:`preflight`, kept for the process's lifetime.
+_KEEP_ALIVE: list = []
+
+
+def preflight(package: SspPackage) -> None:
+    """Instantiate every component with fmpy and apply its bound parameters through initialization.
+
+    Raises
+    ------
+    EngineError
+        With the FMU's message when it refuses a value or its initialization.
+    """
+    import ctypes
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+    from fmpy.logging import addLoggerProxy
+    from fmpy.ssp.ssd import read_ssd
+
+    ssd = read_ssd(str(package.archive), validate=True)
+    for element in ssd.system.elements:
+        path = package.directory / element.source
+        md = read_model_description(str(path))
+        variables = {v.name: v for v in md.modelVariables}
+        messages: list[str] = []
+        logger = fmi2CallbackLoggerTYPE(lambda env, name, status, cat, msg: messages.append((msg or b"").decode()))
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = logger
+        addLoggerProxy(ctypes.byref(callbacks))
+        _KEEP_ALIVE.append((logger, callbacks))  # fmpy's logger proxy may call them after this function returns
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=element.name)
+        fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        try:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            for binding in element.parameterBindings:
+                for pset in binding.parameterValues:
+                    for p in pset.parameters:
+                        v = variables[p.name]
+                        if v.type == "Integer":
+                            fmu.setInteger([v.valueReference], [int(p.value)])
+                        else:
+                            fmu.setReal([v.valueReference], [float(p.value)])
+            fmu.exitInitializationMode()
+        except Exception:
+            detail = messages[-1] if messages else "no message"
+            raise EngineError(f"component {element.name!r} ({Path(element.source).name}) refused its "
+                              f"parameters: {detail}") from None
+        finally:
+            fmu.freeInstance()
+
+
 def run(engine: str, package: SspPackage, signals: Sequence[Signal], step: float, stop: float,
         progress: Progress = None) -> RunResult:
-    """Run ``package`` on the engine called ``engine`` (one of :data:`ENGINES`)."""
+    """Run ``package`` on the engine called ``engine`` (one of :data:`ENGINES`) after :func:`preflight`."""
     if engine not in ENGINES:
         raise ValueError(f"engine = {engine!r} is not one of {sorted(ENGINES)}")
+    _n_steps(step, stop)
+    preflight(package)
     return ENGINES[engine](package, signals, step, stop, progress)
