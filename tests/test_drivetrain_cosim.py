@@ -91,3 +91,14 @@ def test_cli_refuses_a_stop_off_the_step_grid(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["--engine", "nope"])
     assert "invalid choice: 'nope'" in capsys.readouterr().err
+
+
+def test_drivetrain_ssd_validates_and_connects_torque_to_speed(case, tmp_path):
+    from pysim.drivetrain.runner import write_package
+    from pysim.drivetrain.ssp import check_ssp
+
+    ssd = check_ssp(write_package(case, tmp_path / "ssp").archive)
+    assert [e.name for e in ssd.system.elements] == ["motor", "gear", "shaft"]
+    links = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
+    assert links == {("motor", "tau", "gear", "tau1"), ("gear", "w1", "motor", "w"),
+                     ("shaft", "tau", "gear", "tau2"), ("gear", "w2", "shaft", "w")}

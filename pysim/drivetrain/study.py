@@ -205,6 +205,34 @@ def markdown_table(rows: Sequence[ErrorRow]) -> str:
     return "\n".join(lines)
 
 
+def step_cost(case: Case, engines: Sequence[str], workdir: Path, steps_per_period: int = 64,
+              periods: int = 64) -> list[tuple[str, str, float]]:
+    """Wall seconds per communication step of SpurGearTorsional alone, per engine and gear solver.
+
+    The gear runs with the constant torques of the case's initial state
+    (motor torque kt i, shaft torque -c twist), sampling one output (w1) per
+    step, for ``periods`` mesh periods at ``Tm / steps_per_period``.
+    """
+    from pysim.drivetrain.drivetrain import SOLVERS, fmu_path
+    from pysim.drivetrain.engines import run
+    from pysim.drivetrain.reference import I, TWIST
+    from pysim.drivetrain.ssp import write_ssp
+    from pysim.drivetrain.system import Component, System
+
+    gear = drivetrain_system(case).component("gear")
+    torques = {"tau1": case.params.motor.kt * float(case.initial_state[I]),
+               "tau2": -case.params.shaft.c * float(case.initial_state[TWIST])}
+    h = case.params.gear.mesh_period / steps_per_period
+    out = []
+    for solver, code in SOLVERS.items():
+        system = System("Gear", (Component("gear", fmu_path("gear"), dict(gear.parameters, solver=code, **torques)),))
+        package = write_ssp(system, workdir / f"cost_{solver}")
+        for engine in engines:
+            result = run(engine, package, [("gear", "w1")], h, periods * case.params.gear.mesh_period)
+            out.append((engine, solver, result.wall / len(result.time)))
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -213,9 +241,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--engines", nargs="+", default=["libcosim", "ecos", "container", "jacobi-extrapolating"])
     p.add_argument("--solver", default="exact")
     p.add_argument("--periods", type=int, default=8, help="horizon in mesh periods")
+    p.add_argument("--cost", action="store_true", help="only measure SpurGearTorsional's cost per step per engine")
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     case = cases.periodic()
+    if args.cost:
+        engines = [e for e in args.engines if e not in MASTERS]
+        lines = ["| engine | gear solver | wall per communication step (us) |", "|---|---|---|"]
+        lines += [f"| {e} | {s} | {c * 1e6:.1f} |" for e, s, c in step_cost(case, engines, args.out / "work")]
+        (args.out / "step_cost.md").write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
+        return 0
     t0 = time.perf_counter()
     rows = convergence(case, args.engines, STEPS_PER_PERIOD, args.out / "work", args.solver, args.periods)
     table = markdown_table(rows)
