@@ -20,8 +20,9 @@ drivetrain: setup $(ECOS_BIN_STAMP)
 	$(PY) -m pysim.drivetrain --engine libcosim --out results/drivetrain
 	$(PY) -m pysim.drivetrain --engine container --out results/drivetrain
 
-# The convergence study (Tm/8 ... Tm/512 on every engine, both gear solvers): tables in
-# results/drivetrain_study/.
+# The convergence study (Tm/8 ... Tm/512 on every engine, both gear solvers) and the cost
+# per communication step of SpurGearTorsional on each engine: tables in results/drivetrain_study/.
 drivetrain-study: setup $(ECOS_BIN_STAMP)
 	$(PY) -m pysim.drivetrain.study --out results/drivetrain_study
 	$(PY) -m pysim.drivetrain.study --out results/drivetrain_study --solver cvode
+	$(PY) -m pysim.drivetrain.study --out results/drivetrain_study --cost

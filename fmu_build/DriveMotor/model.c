@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include "model_api.h"
+#include "model_helpers.h"
 
 #define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
 
@@ -33,24 +34,14 @@ void model_set_defaults(ModelData *m) {
     m->time = 0.0;
 }
 
-#define REFUSE(cond, name, value, allowed)                                                      \
-    do {                                                                                        \
-        if (cond) {                                                                             \
-            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
-                     (double)(value), allowed);                                                 \
-            return msg;                                                                         \
-        }                                                                                       \
-    } while (0)
-
 const char *model_validate(const ModelData *m, char *msg, int len) {
-    const struct { const char *name; double value; } reals[] = {
+    const NamedValue reals[] = {
         {"U", m->U}, {"R", m->R}, {"L", m->L}, {"kt", m->kt}, {"w", m->w}, {"der(w)", m->dw}, {"i_start", m->i_start},
     };
-    for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
-        REFUSE(!isfinite(reals[k].value), reals[k].name, reals[k].value, "a finite number");
-    REFUSE(m->R <= 0.0, "R", m->R, "R > 0");
-    REFUSE(m->L <= 0.0, "L", m->L, "L > 0");
-    REFUSE(m->kt <= 0.0, "kt", m->kt, "kt > 0");
+    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    MODEL_REFUSE(m->R <= 0.0, "R", m->R, "R > 0");
+    MODEL_REFUSE(m->L <= 0.0, "L", m->L, "L > 0");
+    MODEL_REFUSE(m->kt <= 0.0, "kt", m->kt, "kt > 0");
     return NULL;
 }
 
@@ -71,14 +62,7 @@ int model_set_input_derivative(ModelData *m, unsigned vr, int order, double valu
         snprintf(msg, (size_t)len, "value reference %u is not an input (input: w = %d)", vr, vr_w);
         return 1;
     }
-    if (order != 1) {
-        snprintf(msg, (size_t)len, "order = %d is outside the allowed range: 1 (maxInputDerivativeOrder)", order);
-        return 1;
-    }
-    if (!isfinite(value)) {
-        snprintf(msg, (size_t)len, "der(w) = %.17g is outside the allowed range: a finite number", value);
-        return 1;
-    }
+    if (model_refuse_input_derivative("w", order, value, msg, len)) return 1;
     m->dw = value;
     m->t_input = m->time;
     return 0;

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include "model_api.h"
+#include "model_helpers.h"
 
 #define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
 #define REAL_COMPUTED(name) {name, VAR_REAL, ACCESS_READ, VAR_COMPUTED}
@@ -38,25 +39,15 @@ void model_set_defaults(ModelData *m) {
     m->time = 0.0;
 }
 
-#define REFUSE(cond, name, value, allowed)                                                      \
-    do {                                                                                        \
-        if (cond) {                                                                             \
-            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
-                     (double)(value), allowed);                                                 \
-            return msg;                                                                         \
-        }                                                                                       \
-    } while (0)
-
 const char *model_validate(const ModelData *m, char *msg, int len) {
-    const struct { const char *name; double value; } reals[] = {
+    const NamedValue reals[] = {
         {"c", m->c}, {"d", m->d}, {"J", m->J}, {"TL", m->TL}, {"w", m->w}, {"der(w)", m->dw},
         {"twist_start", m->twist_start}, {"wL_start", m->wL_start},
     };
-    for (size_t k = 0; k < sizeof reals / sizeof reals[0]; k++)
-        REFUSE(!isfinite(reals[k].value), reals[k].name, reals[k].value, "a finite number");
-    REFUSE(m->c <= 0.0, "c", m->c, "c > 0");
-    REFUSE(m->d < 0.0, "d", m->d, "d >= 0");
-    REFUSE(m->J <= 0.0, "J", m->J, "J > 0");
+    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    MODEL_REFUSE(m->c <= 0.0, "c", m->c, "c > 0");
+    MODEL_REFUSE(m->d < 0.0, "d", m->d, "d >= 0");
+    MODEL_REFUSE(m->J <= 0.0, "J", m->J, "J > 0");
     return NULL;
 }
 
@@ -78,14 +69,7 @@ int model_set_input_derivative(ModelData *m, unsigned vr, int order, double valu
         snprintf(msg, (size_t)len, "value reference %u is not an input (input: w = %d)", vr, vr_w);
         return 1;
     }
-    if (order != 1) {
-        snprintf(msg, (size_t)len, "order = %d is outside the allowed range: 1 (maxInputDerivativeOrder)", order);
-        return 1;
-    }
-    if (!isfinite(value)) {
-        snprintf(msg, (size_t)len, "der(w) = %.17g is outside the allowed range: a finite number", value);
-        return 1;
-    }
+    if (model_refuse_input_derivative("w", order, value, msg, len)) return 1;
     m->dw = value;
     m->t_input = m->time;
     return 0;

@@ -1,11 +1,11 @@
 /* SpurGearTorsional: variable table, equations, events, outputs and the
  * Co-Simulation step (the model's side of model_api.h). */
-#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
 #include "cvode_driver.h"
+#include "model_helpers.h"
 #include "torsional.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
@@ -136,27 +136,8 @@ void tors_note_contact_change(ModelData *m, int region) {
 
 double model_get_time(const ModelData *m) { return tors_time_at(m, m->offset); }
 
-/* Relative slack under which a time counts as lying on a period boundary or a
- * switch: importers accumulate communication points a few ulps off. */
-static double time_slack(const ModelData *m, double time) {
-    return 16.0 * DBL_EPSILON * fmax(fabs(time), tors_period(m));
-}
-
 void model_set_time(ModelData *m, double time) {
-    const double T = tors_period(m);
-    double n = floor(time / T);
-    double offset = time - n * T;
-    const double slack = time_slack(m, time);
-    if (offset >= T - slack) {
-        n += 1.0;
-        offset = 0.0;
-    } else if (offset < slack) {
-        offset = 0.0;
-    } else if (fabs(offset - tors_switch_offset(m)) < slack) {
-        offset = tors_switch_offset(m);
-    }
-    m->period_index = (int64_t)n;
-    m->offset = offset;
+    periodic_split(time, tors_period(m), tors_switch_offset(m), &m->period_index, &m->offset);
 }
 
 /* ------------------------------------------------------------ life cycle */
@@ -188,17 +169,8 @@ void model_set_defaults(ModelData *m) {
     m->n_contact = 0;
 }
 
-#define REFUSE(cond, name, value, allowed)                                                      \
-    do {                                                                                        \
-        if (cond) {                                                                             \
-            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
-                     (double)(value), allowed);                                                 \
-            return msg;                                                                         \
-        }                                                                                       \
-    } while (0)
-
 const char *model_validate(const ModelData *m, char *msg, int len) {
-    const struct { const char *name; double value; } reals[] = {
+    const NamedValue reals[] = {
         {"I1", m->I1},     {"I2", m->I2},   {"rb1", m->rb1},   {"rb2", m->rb2},     {"km", m->km},
         {"a", m->a},       {"b", m->b},     {"eps", m->eps},   {"ch", m->ch},       {"bh", m->bh},
         {"ea", m->ea},     {"omega_h", m->omega_h}, {"phi", m->phi}, {"rtol", m->rtol}, {"atol", m->atol},
@@ -206,23 +178,22 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
         {"phi1_start", m->phi1_start}, {"w1_start", m->w1_start}, {"phi2_start", m->phi2_start},
         {"w2_start", m->w2_start},
     };
-    for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
-        REFUSE(!isfinite(reals[i].value), reals[i].name, reals[i].value, "a finite number");
-    REFUSE(m->I1 <= 0.0, "I1", m->I1, "I1 > 0");
-    REFUSE(m->I2 <= 0.0, "I2", m->I2, "I2 > 0");
-    REFUSE(m->rb1 <= 0.0, "rb1", m->rb1, "rb1 > 0");
-    REFUSE(m->rb2 <= 0.0, "rb2", m->rb2, "rb2 > 0");
-    REFUSE(m->km <= 0.0, "km", m->km, "km > 0");
-    REFUSE(m->a <= -1.0, "a", m->a, "a > -1 (double-tooth stiffness km (1 + a) must be positive)");
-    REFUSE(m->b >= 1.0, "b", m->b, "b < 1 (single-tooth stiffness km (1 - b) must be positive)");
-    REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
-    REFUSE(m->ch < 0.0, "ch", m->ch, "ch >= 0");
-    REFUSE(m->bh <= 0.0, "bh", m->bh, "bh > 0");
-    REFUSE(m->ea < 0.0, "ea", m->ea, "ea >= 0");
-    REFUSE(m->omega_h <= 0.0, "omega_h", m->omega_h, "omega_h > 0");
-    REFUSE(m->rtol <= 0.0, "rtol", m->rtol, "rtol > 0");
-    REFUSE(m->atol <= 0.0, "atol", m->atol, "atol > 0");
-    REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
+    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    MODEL_REFUSE(m->I1 <= 0.0, "I1", m->I1, "I1 > 0");
+    MODEL_REFUSE(m->I2 <= 0.0, "I2", m->I2, "I2 > 0");
+    MODEL_REFUSE(m->rb1 <= 0.0, "rb1", m->rb1, "rb1 > 0");
+    MODEL_REFUSE(m->rb2 <= 0.0, "rb2", m->rb2, "rb2 > 0");
+    MODEL_REFUSE(m->km <= 0.0, "km", m->km, "km > 0");
+    MODEL_REFUSE(m->a <= -1.0, "a", m->a, "a > -1 (double-tooth stiffness km (1 + a) must be positive)");
+    MODEL_REFUSE(m->b >= 1.0, "b", m->b, "b < 1 (single-tooth stiffness km (1 - b) must be positive)");
+    MODEL_REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
+    MODEL_REFUSE(m->ch < 0.0, "ch", m->ch, "ch >= 0");
+    MODEL_REFUSE(m->bh <= 0.0, "bh", m->bh, "bh > 0");
+    MODEL_REFUSE(m->ea < 0.0, "ea", m->ea, "ea >= 0");
+    MODEL_REFUSE(m->omega_h <= 0.0, "omega_h", m->omega_h, "omega_h > 0");
+    MODEL_REFUSE(m->rtol <= 0.0, "rtol", m->rtol, "rtol > 0");
+    MODEL_REFUSE(m->atol <= 0.0, "atol", m->atol, "atol > 0");
+    MODEL_REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
            "1 (CVODE) or 2 (exact piecewise-linear)");
     return NULL;
 }
@@ -260,15 +231,7 @@ int model_set_input_derivative(ModelData *m, unsigned vr, int order, double valu
                  vr_tau2);
         return 1;
     }
-    if (order != 1) {
-        snprintf(msg, (size_t)len, "order = %d is outside the allowed range: 1 (maxInputDerivativeOrder)", order);
-        return 1;
-    }
-    if (!isfinite(value)) {
-        snprintf(msg, (size_t)len, "der(%s) = %.17g is outside the allowed range: a finite number",
-                 vr == vr_tau1 ? "tau1" : "tau2", value);
-        return 1;
-    }
+    if (model_refuse_input_derivative(vr == vr_tau1 ? "tau1" : "tau2", order, value, msg, len)) return 1;
     if (vr == vr_tau1)
         m->dtau1 = value;
     else
@@ -430,20 +393,9 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
         return 1;
     }
     const double T = tors_period(m);
-    /* the target is taken relative to the FMU's own time, so whole periods
-     * land exactly on period boundaries */
-    const double ahead = m->offset + h;
-    double whole = floor(ahead / T), offset_end = ahead - whole * T;
-    const double slack = 16.0 * DBL_EPSILON * fmax(ahead, T);
-    if (offset_end >= T - slack) {
-        whole += 1.0;
-        offset_end = 0.0;
-    } else if (offset_end < slack) {
-        offset_end = 0.0;
-    } else if (fabs(offset_end - tors_switch_offset(m)) < slack) {
-        offset_end = tors_switch_offset(m);
-    }
-    const int64_t n_end = m->period_index + (int64_t)whole;
+    int64_t n_end;
+    double offset_end;
+    periodic_step_end(m->period_index, m->offset, h, T, tors_switch_offset(m), &n_end, &offset_end);
     const double h_exact = (double)(n_end - m->period_index) * T + (offset_end - m->offset);
     double q, p, x, v;
     rigid_body_step(m, h_exact, &q, &p);
