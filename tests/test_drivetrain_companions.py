@@ -87,3 +87,16 @@ def test_input_set_after_initialization_keeps_the_state():
     with pytest.raises(FMICallException):
         s.set(c=5.0)  # a parameter after initialization
     assert "can only be set before initialization ends" in s.log.text()
+
+
+def test_model_exchange_matches_scipy():
+    """Model Exchange of ShaftLoad under fmpy's CVode, constant input, against DOP853."""
+    from fmpy import simulate_fmu
+
+    res = simulate_fmu(str(SHAFT), fmi_type="ModelExchange", start_values={"w": 110.0, "twist_start": 3e-3,
+                       "wL_start": 105.0}, stop_time=0.02, output_interval=1e-3, relative_tolerance=1e-10,
+                       output=["twist", "wL"])
+    ref = solve_ivp(_shaft_rhs(1e4, 0.5, 0.1, 40.0, lambda t: 110.0), (0, 0.02), [3e-3, 105.0],
+                    method="DOP853", rtol=1e-13, atol=1e-14)
+    assert res["wL"][-1] == pytest.approx(ref.y[1, -1], rel=1e-7)
+    assert res["twist"][-1] == pytest.approx(ref.y[0, -1], rel=1e-6)

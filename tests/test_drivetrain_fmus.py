@@ -210,3 +210,17 @@ def test_parameters_match_the_modelica_model(fmus_built):
     for name, (default, description) in modelica.items():
         assert float(fmu[name].start) == default, name
         assert fmu[name].description == description, name
+
+
+@pytest.mark.parametrize("steps", [25, 50, 75, 100, 125])
+def test_steps_ending_on_stiffness_switches_never_fail(fmus_built, steps):
+    """Tm/25 ... Tm/125 put communication points on (eps - 1) Tm: both integrators step through,
+    and agree on the state after 4 mesh periods."""
+    Tm = 2 * math.pi / 4000
+    x = {}
+    for solver in (SOLVER_EXACT, SOLVER_CVODE):
+        s = Slave(TORSIONAL, f"switch{solver}").start(solver=solver, tau1=30.0, tau2=-40.0)
+        for k in range(4 * steps):
+            s.fmu.doStep(k * Tm / steps, Tm / steps)
+        x[solver] = s.get("x")
+    assert x[SOLVER_CVODE] == pytest.approx(x[SOLVER_EXACT], rel=1e-7)
