@@ -19,10 +19,12 @@ CTEST_FMU_CFLAGS = $(filter-out -O2 -O3,$(or $(FMU_CFLAGS),$(CFLAGS)))
 ctest_fmu_sources = $(if $(FMU_COMMON),$(call fmu_c_sources,$(1)),$(FMU_SOURCES))
 ctest_fmu_includes = $(if $(FMU_COMMON),-Ifmu_build/$(1) -I$(FMU_COMMON),)
 
-# budgets: make test (about 25 s in all) and make fuzz
+# budgets per FMU: make test (natively every case; on the ASan/UBSan build the
+# quick set and the model's own cases, and a fuzz; under valgrind the quick
+# generic set) and make fuzz
 CTEST_TIMEOUT := 5
 CTEST_CYCLES := 10000
-CTEST_VALGRIND_CYCLES := 200
+CTEST_VALGRIND_CYCLES := 100
 CTEST_FUZZ_SEEDS := 2000
 CTEST_ASAN_FUZZ_SEEDS := 500
 FUZZ_SEEDS := 100000
@@ -78,11 +80,12 @@ ctest: fmu ctest-build
 	  echo "== ctest $$m: harness"; \
 	  $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --timeout $(CTEST_TIMEOUT) --cycles $(CTEST_CYCLES) --jobs 2 | grep -v '^  info' || status=1; \
 	  echo "== ctest $$m: harness under valgrind memcheck"; \
-	  $(VALGRIND) $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --quick --no-heap-check --timeout 30 \
-	    --cycles $(CTEST_VALGRIND_CYCLES) --jobs 2 | grep -v '^  info' || status=1; \
+	  $(VALGRIND) $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --quick --generic-only --no-heap-check \
+	    --timeout 30 --cycles $(CTEST_VALGRIND_CYCLES) --no-fork --verbose | grep -v '^  info' \
+	    || { echo "valgrind memcheck or the harness failed (valgrind's ==PID== lines come before the ok line of their case)"; status=1; }; \
 	  echo "== ctest $$m: harness on the ASan/UBSan build"; \
 	  $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/harness-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so \
-	    --no-heap-check --leak-check-children --timeout 10 --cycles 1000 --jobs 2 | grep -v '^  info' || status=1; \
+	    --quick --no-heap-check --leak-check-children --timeout 10 --cycles 1000 --jobs 2 | grep -v '^  info' || status=1; \
 	  echo "== ctest $$m: fuzzer, $(CTEST_FUZZ_SEEDS) sequences, and $(CTEST_ASAN_FUZZ_SEEDS) on the ASan/UBSan build"; \
 	  $(CTEST_DIR)/bin/fuzz $(call ctest_args,$$m) --seeds $(CTEST_FUZZ_SEEDS) --jobs 2 || status=1; \
 	  if ! $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/fuzz-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so \

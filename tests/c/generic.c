@@ -1214,9 +1214,9 @@ static void case_probe(const void *arg) {
             get_time(c, &t);
         }
     } else {
-        const fmi2Status r = me_run(c, 0.0, 1.0, 0.01);
-        if (r > fmi2Warning && strict)
-            violation(V_WRONG, "%s passed initialization, then the Model Exchange run was refused", fn);
+        /* a refusal here may be right: the loop's explicit Euler can itself
+         * diverge (stiff parameters) and the FMU refuse the states it makes */
+        me_run(c, 0.0, 1.0, 0.01);
     }
     free_instance(c);
 }

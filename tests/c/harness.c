@@ -2,7 +2,7 @@
  * with a time limit and prints one line per case and a summary.
  *
  *   harness --vars build/M.vars --fmu-dir build/ctest/M [--lib M.so]
- *           [--timeout S] [--cycles N] [--jobs J] [--quick] [--no-heap-check] [--no-fork]
+ *           [--timeout S] [--cycles N] [--jobs J] [--quick] [--generic-only] [--no-heap-check] [--no-fork]
  *           [--leak-check-children] [--filter TEXT] [--list] [--echo-log] [--verbose]
  *
  * Exit status 0 when every case passed. */
@@ -105,7 +105,7 @@ static int judge(const Case *k, int status, int killed, double timeout) {
 }
 
 static void usage(void) {
-    fprintf(stderr, "usage: harness --vars FILE --fmu-dir DIR [--lib SO] [--timeout S] [--cycles N] [--jobs J] [--quick]\n"
+    fprintf(stderr, "usage: harness --vars FILE --fmu-dir DIR [--lib SO] [--timeout S] [--cycles N] [--jobs J] [--quick] [--generic-only]\n"
                     "               [--no-heap-check] [--no-fork] [--leak-check-children] [--filter TEXT] [--list]\n");
     exit(2);
 }
@@ -113,7 +113,7 @@ static void usage(void) {
 int main(int argc, char **argv) {
     const char *vars = NULL, *dir = NULL, *lib = NULL, *filter = NULL;
     double timeout = 5.0;
-    int fork_cases = 1, list = 0, verbose = 0, jobs = 1;
+    int fork_cases = 1, list = 0, verbose = 0, jobs = 1, generic_only = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const int more = i + 1 < argc;
@@ -125,6 +125,7 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--cycles") && more) OPT.cycles = atoi(argv[++i]);
         else if (!strcmp(a, "--jobs") && more) jobs = atoi(argv[++i]);
         else if (!strcmp(a, "--quick")) OPT.quick = 1;
+        else if (!strcmp(a, "--generic-only")) generic_only = 1;
         else if (!strcmp(a, "--no-heap-check")) OPT.heap_check = 0;
         else if (!strcmp(a, "--no-fork")) fork_cases = 0;
         else if (!strcmp(a, "--leak-check-children")) leak_check_children = 1;
@@ -141,12 +142,9 @@ int main(int argc, char **argv) {
     setvbuf(stdout, NULL, _IOLBF, 0);
     MODEL = model_table(IMP.vars.model);
     register_generic_cases();
-    /* quick (valgrind): the generic cases with shorter steps; the model's own
-     * cases and the probes run natively and on the ASan/UBSan build */
-    if (OPT.quick)
-        IMP.vars.step_size *= 0.25;
-    else if (MODEL && MODEL->register_cases)
-        MODEL->register_cases();
+    /* quick: the generic cases with shorter steps and without the probes */
+    if (OPT.quick) IMP.vars.step_size *= 0.25;
+    if (!generic_only && MODEL && MODEL->register_cases) MODEL->register_cases();
 
     int passed = 0, failed = 0, run = 0;
     const double t0 = monotonic_seconds();
@@ -167,6 +165,8 @@ int main(int argc, char **argv) {
         if (!fork_cases) {
             const Case *k = &cases[selected[next++]];
             const double t = monotonic_seconds();
+            /* in process a hang ends the whole run, by SIGALRM */
+            alarm((unsigned)(timeout + 0.999));
             run++;
             if (run_here(k)) {
                 failed++;
