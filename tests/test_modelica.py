@@ -404,8 +404,8 @@ def test_modelica_variables_match_model_description():
             assert float(var["t_start"]) == pytest.approx(DEFAULTS[name], abs=0, rel=1e-15), name
         elif "output" in sym.prefixes:
             assert var["causality"] == "output", name
-        else:                                   # the states X, V
-            assert var["causality"] == "local" and var.get("initial") == "exact", name
+        else:                                   # the states X, V (outputs of the FMU, issue 9)
+            assert var["causality"] == "output" and var.get("initial") == "exact", name
             assert float(var["t_start"]) == sym.start.value == 0, name
             assert sym.fixed.value is True, name
     fmu_only = sorted(set(xml) - set(public))

@@ -8,6 +8,7 @@
  * extremes over a step are exact. The piece's flow matrix from the
  * variational equations gives the tangent vector of the flow (for the largest
  * Lyapunov exponent) and the step Jacobian. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -106,6 +107,12 @@ int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_
         const double o_stop = gear_begin_piece(m, n_end, offset_end), o0 = m->offset;
         s->phase = (StiffnessPhase)m->phase;
         s->region = m->contact;
+        /* a piece a few ulps long (a step end rounded next to a switch) moves
+         * the state by nothing representable: skipped, not integrated */
+        if (o_stop - o0 <= 8.0 * DBL_EPSILON * T) {
+            gear_end_piece(m, o_stop);
+            continue;
+        }
         double t_fail;
         char why[256];
         if (cvode_driver_piece(s->driver, &s->problem, s, o0, o_stop, x, phi, &t_fail, why, sizeof why)) {

@@ -485,6 +485,9 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
         offset_end = 0.0;
     } else if (offset_end < slack) {
         offset_end = 0.0;
+    } else if (fabs(offset_end - gear_switch_offset(m)) < slack) {
+        /* a step that ends on the stiffness switch ends exactly there */
+        offset_end = gear_switch_offset(m);
     }
     const int64_t n_end = m->period_index + (int64_t)whole;
     gear_reset_step_diagnostics(m);

@@ -58,9 +58,9 @@
 
   <ModelVariables>
     <!-- index 1 --><ScalarVariable name="time" valueReference="0" causality="independent" variability="continuous" description="Dimensionless time tau = omega_n t"><Real unit="1"/></ScalarVariable>
-    <!-- index 2 --><ScalarVariable name="X" valueReference="1" causality="local" variability="continuous" initial="exact" description="Dynamic transmission error over half backlash, X = x/bh"><Real unit="1" start="0" min="-1000000" max="1000000"/></ScalarVariable>
+    <!-- index 2 --><ScalarVariable name="X" valueReference="1" causality="output" variability="continuous" initial="exact" description="Dynamic transmission error over half backlash, X = x/bh"><Real unit="1" start="0" min="-1000000" max="1000000"/></ScalarVariable>
     <!-- index 3 --><ScalarVariable name="der(X)" valueReference="2" causality="local" variability="continuous" description="Time derivative of X"><Real unit="1" derivative="2"/></ScalarVariable>
-    <!-- index 4 --><ScalarVariable name="V" valueReference="3" causality="local" variability="continuous" initial="exact" description="Dimensionless velocity V = dX/dtau"><Real unit="1" start="0" min="-1000000" max="1000000"/></ScalarVariable>
+    <!-- index 4 --><ScalarVariable name="V" valueReference="3" causality="output" variability="continuous" initial="exact" description="Dimensionless velocity V = dX/dtau"><Real unit="1" start="0" min="-1000000" max="1000000"/></ScalarVariable>
     <!-- index 5 --><ScalarVariable name="der(V)" valueReference="4" causality="local" variability="continuous" description="Time derivative of V"><Real unit="1" derivative="4"/></ScalarVariable>
     <!-- index 6 --><ScalarVariable name="zeta" valueReference="5" causality="parameter" variability="fixed" initial="exact" description="Damping ratio zeta = ch/(2 me omega_n)"><Real unit="1" start="0.02" min="0" max="10000"/></ScalarVariable>
     <!-- index 7 --><ScalarVariable name="Omega" valueReference="6" causality="parameter" variability="fixed" initial="exact" description="Mesh (excitation) frequency over natural frequency, Omega = omega_h/omega_n"><Real unit="1" start="0.7" min="0.01" max="100"/></ScalarVariable>
@@ -93,6 +93,7 @@
 
   <ModelStructure>
     <Outputs>
+      <Unknown index="2"/><Unknown index="4"/>
       <Unknown index="16"/><Unknown index="17"/><Unknown index="18"/><Unknown index="19"/><Unknown index="20"/>
       <Unknown index="21"/><Unknown index="22"/><Unknown index="24"/><Unknown index="25"/><Unknown index="26"/>
       <Unknown index="27"/><Unknown index="28"/><Unknown index="29"/><Unknown index="30"/><Unknown index="31"/>

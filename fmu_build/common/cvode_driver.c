@@ -27,6 +27,7 @@ int cvode_driver_piece(CvodeDriver *d, const CvodeProblem *p, void *model, doubl
 #else
 
 #include <cvode/cvode.h>
+#include <float.h>
 #include <math.h>
 #include <nvector/nvector_serial.h>
 #include <stdlib.h>
@@ -189,6 +190,9 @@ int cvode_driver_piece(CvodeDriver *d, const CvodeProblem *p, void *model, doubl
         const int at_root = flag == CV_ROOT_RETURN;
         if (at_root) CVodeGetRootInfo(d->mem, d->found);
         else t = t1;
+        /* a root a few ulps before the piece's end leaves nothing to integrate
+         * (CVODE would refuse a tout that close to t0) */
+        if (t1 - t <= 8.0 * DBL_EPSILON * fmax(fabs(t1), 1.0)) t = t1;
         if (p->after_return(model, t, y, at_root ? d->found : NULL) && t < t1 && restart(d, t, t1, msg, len)) {
             *t_fail = t;
             return 1;

@@ -1,0 +1,111 @@
+"""The shipped sources/ rebuild as a third party would (issue 9).
+
+Without SUNDIALS (no -DFMU_WITH_CVODE) the binary has the exact solver only
+and refuses solver = 1 with a message; gcc's defaults, strict C11 and fmpy's
+own build_platform_binary must all give a loadable FMU.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+
+from conftest import MODEL_IDENTIFIER, SOLVER_CVODE, GearSlave
+
+SO = f"binaries/linux64/{MODEL_IDENTIFIER}.so"
+COMPILERS = {"gcc defaults": [], "strict C11": ["-std=c11", "-pedantic", "-Wall", "-Wextra", "-Werror"]}
+
+
+@pytest.fixture(scope="module")
+def unpacked_without_binary(fmu_path, tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("source-build")
+    with zipfile.ZipFile(fmu_path) as zf:
+        zf.extractall(root)
+    shutil.rmtree(root / "binaries")
+    return root
+
+
+def _copy_tree(src: Path, dst: Path) -> Path:
+    shutil.copytree(src, dst)
+    (dst / "binaries" / "linux64").mkdir(parents=True, exist_ok=True)
+    return dst
+
+
+def _three_periods(unzip_dir: Path) -> np.ndarray:
+    md = read_model_description(str(unzip_dir / "modelDescription.xml"))
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    s = GearSlave(str(unzip_dir), md, vrs, kind="CS")
+    try:
+        s.initialize({"Omega": 1.3}, 0.0, 0.0)
+        for _ in range(3):
+            s.step(s.period)
+        return s.state()
+    finally:
+        s.close()
+
+
+def _solver_one_is_refused(unzip_dir: Path) -> str:
+    md = read_model_description(str(unzip_dir / "modelDescription.xml"))
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    s = GearSlave(str(unzip_dir), md, vrs, kind="CS")
+    try:
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            s.set(solver=SOLVER_CVODE)
+        assert s.get("solver") == 2
+        return "\n".join(s.log.errors())
+    finally:
+        s.close()
+
+
+def test_sources_use_only_c11_names(unpacked_without_binary):
+    text = "\n".join(p.read_text() for p in (unpacked_without_binary / "sources").glob("*.c"))
+    for name in ("sincos", "strdup", "M_SQRT1_2", "M_PI", "_GNU_SOURCE"):
+        assert not re.search(rf"\b{name}\b", text), f"{name} is not C11"
+
+
+@pytest.fixture(scope="module")
+def reference_end(unzip_dir) -> np.ndarray:
+    return _three_periods(Path(unzip_dir))
+
+
+@pytest.mark.parametrize("flags", COMPILERS)
+def test_plain_gcc_build_runs_the_exact_solver_and_refuses_cvode(unpacked_without_binary, tmp_path, reference_end,
+                                                                  flags):
+    root = _copy_tree(unpacked_without_binary, tmp_path / "fmu")
+    sources = sorted(str(p) for p in (root / "sources").glob("*.c"))
+    cmd = ["gcc", *COMPILERS[flags], "-shared", "-fPIC", *sources, "-lm", "-o", str(root / SO)]
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    np.testing.assert_allclose(_three_periods(root), reference_end, rtol=0, atol=1e-12)
+    errors = _solver_one_is_refused(root)
+    assert "without CVODE" in errors and "FMU_WITH_CVODE" in errors, errors
+
+
+def test_fmpy_build_platform_binary_gives_a_working_fmu(unpacked_without_binary, tmp_path, reference_end):
+    from fmpy.build import build_platform_binary
+
+    if shutil.which("cmake") is None:
+        pytest.fail("cmake is needed for fmpy's build_platform_binary")
+    root = _copy_tree(unpacked_without_binary, tmp_path / "fmu")
+    build_platform_binary(str(root.resolve()))
+    assert (root / SO).is_file()
+    np.testing.assert_allclose(_three_periods(root), reference_end, rtol=0, atol=1e-12)
+    assert "without CVODE" in _solver_one_is_refused(root)
+
+
+def test_states_are_outputs_that_tools_see(model_description):
+    """X and V are continuous states with causality output, so tools that connect only outputs can use them."""
+    outputs = {u.variable.name: u.variable for u in model_description.outputs}
+    assert {"X", "V"} <= set(outputs)
+    assert {d.variable.derivative.name for d in model_description.derivatives} == {"X", "V"}
+    assert all(outputs[n].causality == "output" for n in ("X", "V"))
