@@ -154,10 +154,15 @@ def _exported(so_path) -> set[str]:
     return {line.split()[-1] for line in out.splitlines() if len(line.split()) >= 3}
 
 
+#: documented non-FMI entry points (INTERFACE.md, "Batch entry point")
+EXTRA_EXPORTS = {"spurgear_run_periods"}
+
+
 def test_only_fmi2_symbols_are_exported(so_path):
     exported = _exported(so_path)
-    others = sorted(s for s in exported if not s.startswith("fmi2"))
+    others = sorted(s for s in exported if not s.startswith("fmi2") and s not in EXTRA_EXPORTS)
     assert not others, f"symbols outside the FMI API are exported: {others[:20]}"
+    assert EXTRA_EXPORTS <= exported
 
 
 def test_all_fmi2_functions_are_exported(so_path):

@@ -21,6 +21,7 @@
       <File name="model.c"/>
       <File name="exact.c"/>
       <File name="cvode_step.c"/>
+      <File name="batch.c"/>
     </SourceFiles>
   </ModelExchange>
 
@@ -41,6 +42,7 @@
       <File name="model.c"/>
       <File name="exact.c"/>
       <File name="cvode_step.c"/>
+      <File name="batch.c"/>
     </SourceFiles>
   </CoSimulation>
 

@@ -1,0 +1,31 @@
+/* Optional batch entry point of SpurGearPair, exported beside the FMI 2.0
+ * functions (tools that do not know it are unaffected): advances a
+ * Co-Simulation instance by whole excitation periods in one call, with the
+ * same fmi2DoStep(T) per period an importer would make, and writes what a
+ * Poincare-map study reads after each period into the caller's buffer. */
+#ifndef SPURGEAR_BATCH_H
+#define SPURGEAR_BATCH_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fmi2Functions.h"
+
+/* One record per period, read right after that period's doStep. */
+typedef struct {
+    double X, V;        /* Poincare point at the period's end */
+    double Xmin, Xmax;  /* extremes of X over the period */
+    double tanLog;      /* log growth of the tangent vector over the period */
+    int32_t nContact;   /* contact changes since initialization */
+    int32_t nGrazing;   /* grazings since initialization */
+} SpurGearPeriod;
+
+/* Advances by n_periods periods T = 2 pi / Omega (doStep(T) each), writing
+ * out[0 .. n_periods-1]; *n_done receives the number of periods completed.
+ * Returns fmi2OK, or the first non-OK status of a doStep (its message is
+ * logged as usual), or fmi2Error for a null pointer, n_periods < 0 or
+ * capacity < n_periods. */
+FMI2_Export fmi2Status spurgear_run_periods(fmi2Component c, int64_t n_periods, SpurGearPeriod *out,
+                                            size_t capacity, int64_t *n_done);
+
+#endif
