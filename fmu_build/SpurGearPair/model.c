@@ -8,6 +8,7 @@
 #include "cvode_driver.h"
 #include "exact.h"
 #include "gear_model.h"
+#include "model_helpers.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
 static const double PI = 3.1415926535897932384626433832795;
@@ -130,26 +131,13 @@ double gear_next_switch(const ModelData *m, double offset) {
 
 double model_get_time(const ModelData *m) { return (double)m->period_index * gear_period(m) + m->offset; }
 
-/* Relative slack under which a time counts as lying on a period boundary or a
- * switch: importers accumulate communication points, so they arrive a few
- * ulps off the exact event times. */
-static double time_slack(const ModelData *m, double time) {
-    return 16.0 * DBL_EPSILON * fmax(fabs(time), gear_period(m));
-}
-
+/* Importers accumulate communication points, so they arrive a few ulps off
+ * the exact event times: the periodic clock of model_helpers.h snaps them
+ * onto period starts and the switch. */
 void model_set_time(ModelData *m, double time) {
     const double T = gear_period(m);
-    double n = floor(time / T);
-    double offset = time - n * T;
-    const double slack = time_slack(m, time);
-    if (offset >= T - slack) {
-        n += 1.0;
-        offset = 0.0;
-    } else if (offset < slack) {
-        offset = 0.0;
-    } else if (fabs(offset - gear_switch_offset(m)) < slack) {
-        offset = gear_switch_offset(m);
-    }
+    double n = floor(time / T), offset = time - n * T;
+    periodic_snap(T, gear_switch_offset(m), periodic_slack(time, T), &n, &offset);
     /* out of range: clamped just beyond it, which model_validate refuses */
     if (!(fabs(n) <= PERIOD_INDEX_MAX)) n = n > 0.0 ? PERIOD_INDEX_MAX + 1.0 : -PERIOD_INDEX_MAX - 1.0;
     m->period_index = (int64_t)n;
@@ -204,41 +192,32 @@ void model_set_defaults(ModelData *m) {
     gear_reset_step_diagnostics(m);
 }
 
-#define REFUSE(cond, name, value, allowed)                                                      \
-    do {                                                                                        \
-        if (cond) {                                                                             \
-            snprintf(msg, (size_t)len, "%s = %.17g is outside the allowed range: %s", name,      \
-                     (double)(value), allowed);                                                 \
-            return msg;                                                                         \
-        }                                                                                       \
-    } while (0)
-
 const char *model_validate(const ModelData *m, char *msg, int len) {
-    const struct { const char *name; double value; } reals[] = {
+    const NamedValue reals[] = {
         {"zeta", m->zeta}, {"Omega", m->Omega}, {"Fm", m->Fm},     {"Fah", m->Fah},
         {"a", m->a},       {"b", m->b},         {"eps", m->eps},   {"phi", m->phi},
         {"rtol", m->rtol}, {"atol", m->atol},   {"X", m->X},       {"V", m->V},
     };
     for (size_t i = 0; i < sizeof reals / sizeof reals[0]; i++)
-        REFUSE(!isfinite(reals[i].value), reals[i].name, reals[i].value, "a finite number");
-    REFUSE(!(m->zeta >= 0.0 && m->zeta <= ZETA_MAX), "zeta", m->zeta, "0 <= zeta <= 1e4");
-    REFUSE(!(m->Omega >= OMEGA_MIN && m->Omega <= OMEGA_MAX), "Omega", m->Omega, "0.01 <= Omega <= 100");
-    REFUSE(!(fabs(m->Fm) <= FM_MAX), "Fm", m->Fm, "|Fm| <= 100");
-    REFUSE(!(fabs(m->Fah) <= FAH_MAX), "Fah", m->Fah, "|Fah| <= 100");
-    REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
-    REFUSE(!(m->a > -1.0 && m->a <= A_MAX), "a", m->a,
+        MODEL_REFUSE(!isfinite(reals[i].value), reals[i].name, reals[i].value, "a finite number");
+    MODEL_REFUSE(!(m->zeta >= 0.0 && m->zeta <= ZETA_MAX), "zeta", m->zeta, "0 <= zeta <= 1e4");
+    MODEL_REFUSE(!(m->Omega >= OMEGA_MIN && m->Omega <= OMEGA_MAX), "Omega", m->Omega, "0.01 <= Omega <= 100");
+    MODEL_REFUSE(!(fabs(m->Fm) <= FM_MAX), "Fm", m->Fm, "|Fm| <= 100");
+    MODEL_REFUSE(!(fabs(m->Fah) <= FAH_MAX), "Fah", m->Fah, "|Fah| <= 100");
+    MODEL_REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
+    MODEL_REFUSE(!(m->a > -1.0 && m->a <= A_MAX), "a", m->a,
            "-1 < a <= 100 (double-tooth stiffness 1 + a must be positive)");
-    REFUSE(!(m->b < 1.0 && m->b >= B_MIN), "b", m->b,
+    MODEL_REFUSE(!(m->b < 1.0 && m->b >= B_MIN), "b", m->b,
            "-100 <= b < 1 (single-tooth stiffness 1 - b must be positive)");
-    REFUSE(!(m->rtol >= RTOL_MIN && m->rtol <= RTOL_MAX), "rtol", m->rtol, "1e-14 <= rtol <= 0.01");
-    REFUSE(!(m->atol >= ATOL_MIN && m->atol <= ATOL_MAX), "atol", m->atol, "1e-20 <= atol <= 1");
-    REFUSE(!(fabs(m->X) <= STATE_MAX), "X", m->X, "|X| <= 1e6");
-    REFUSE(!(fabs(m->V) <= STATE_MAX), "V", m->V, "|V| <= 1e6");
-    REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
+    MODEL_REFUSE(!(m->rtol >= RTOL_MIN && m->rtol <= RTOL_MAX), "rtol", m->rtol, "1e-14 <= rtol <= 0.01");
+    MODEL_REFUSE(!(m->atol >= ATOL_MIN && m->atol <= ATOL_MAX), "atol", m->atol, "1e-20 <= atol <= 1");
+    MODEL_REFUSE(!(fabs(m->X) <= STATE_MAX), "X", m->X, "|X| <= 1e6");
+    MODEL_REFUSE(!(fabs(m->V) <= STATE_MAX), "V", m->V, "|V| <= 1e6");
+    MODEL_REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
            "1 (CVODE) or 2 (exact piecewise-linear)");
-    REFUSE(m->solver == SOLVER_CVODE && !cvode_driver_available(), "solver", m->solver,
+    MODEL_REFUSE(m->solver == SOLVER_CVODE && !cvode_driver_available(), "solver", m->solver,
            "2 (exact piecewise-linear): this binary was built without CVODE (-DFMU_WITH_CVODE, SUNDIALS 6.x)");
-    REFUSE(!((double)llabs(m->period_index) <= PERIOD_INDEX_MAX), "time / (2 pi / Omega)",
+    MODEL_REFUSE(!((double)llabs(m->period_index) <= PERIOD_INDEX_MAX), "time / (2 pi / Omega)",
            (double)m->period_index, "at most 1e12 periods from 0");
     return NULL;
 }
@@ -476,20 +455,11 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     }
     if (model_check_time(m, model_get_time(m) + h, msg, len)) return 1;
     /* the target is taken relative to the FMU's own time, so whole periods
-     * land exactly on period boundaries */
-    const double ahead = m->offset + h;
-    double whole = floor(ahead / T), offset_end = ahead - whole * T;
-    const double slack = 16.0 * DBL_EPSILON * fmax(ahead, T);
-    if (offset_end >= T - slack) {
-        whole += 1.0;
-        offset_end = 0.0;
-    } else if (offset_end < slack) {
-        offset_end = 0.0;
-    } else if (fabs(offset_end - gear_switch_offset(m)) < slack) {
-        /* a step that ends on the stiffness switch ends exactly there */
-        offset_end = gear_switch_offset(m);
-    }
-    const int64_t n_end = m->period_index + (int64_t)whole;
+     * land exactly on period boundaries (and a step ending on the switch
+     * ends exactly there); h is bounded above, so the period count fits */
+    int64_t n_end;
+    double offset_end;
+    periodic_step_end(m->period_index, m->offset, h, T, gear_switch_offset(m), &n_end, &offset_end);
     gear_reset_step_diagnostics(m);
     if (exact) return exact_advance(&w->exact, m, n_end, offset_end, msg, len);
     if (!w->cvode) {
