@@ -62,9 +62,9 @@ def test_shaft_steps_match_scipy(slope, d):
 
 
 @pytest.mark.parametrize("fmu,name,value,message", [
-    (MOTOR, "R", 0.0, "R = 0 is outside the allowed range: R > 0"),
+    (MOTOR, "R", 0.0, "R = 0 is outside the allowed range: 1e-15 <= R <= 1e15"),
     (MOTOR, "w", float("nan"), "w = nan is outside the allowed range: a finite number"),
-    (SHAFT, "J", -0.5, "J = -0.5 is outside the allowed range: J > 0"),
+    (SHAFT, "J", -0.5, "J = -0.5 is outside the allowed range: 1e-15 <= J <= 1e15"),
     (SHAFT, "d", -1.0, "d = -1 is outside the allowed range: d >= 0"),
     (SHAFT, "w", float("-inf"), "w = -inf is outside the allowed range: a finite number"),
 ])

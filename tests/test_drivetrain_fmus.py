@@ -163,8 +163,10 @@ def test_input_derivatives_give_first_order_hold(fmus_built, solver):
 @pytest.mark.parametrize("name,value,message", [
     ("tau1", float("nan"), "tau1 = nan is outside the allowed range: a finite number"),
     ("tau2", float("inf"), "tau2 = inf is outside the allowed range: a finite number"),
-    ("I1", -0.01, "I1 = -0.01 is outside the allowed range: I1 > 0"),
-    ("km", -1.0, "km = -1 is outside the allowed range: km > 0"),
+    ("I1", -0.01, "I1 = -0.01 is outside the allowed range: 1e-15 <= I1 <= 1e15"),
+    ("km", -1.0, "km = -1 is outside the allowed range: 1e-15 <= km <= 1e15"),
+    ("bh", 1e-320, "bh = 9.9998886718268301e-321 is outside the allowed range: 1e-15 <= bh <= 1e15"),
+    ("tau1", 1e300, "tau1 = 1.0000000000000001e+300 is outside the allowed range: a finite number of magnitude"),
     ("ch", -5.0, "ch = -5 is outside the allowed range: ch >= 0"),
 ])
 def test_bad_values_are_refused_with_name_value_and_range(fmus_built, name, value, message):
@@ -193,6 +195,9 @@ def test_bad_input_derivatives_and_backward_steps_are_refused(fmus_built):
     with pytest.raises(FMICallException):
         s.fmu.doStep(0.0, -1e-4)
     assert "communicationStepSize = -0.0001 is outside the allowed range" in s.log.text()
+    with pytest.raises(FMICallException):
+        s.fmu.doStep(0.0, 1.0)  # 637 mesh periods
+    assert "is outside the allowed range: at most 256 mesh periods" in s.log.text()
 
 
 def _modelica_parameters(path: Path) -> dict[str, tuple[float, str]]:

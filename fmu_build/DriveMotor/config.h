@@ -11,6 +11,8 @@
 #define N_EVENT_INDICATORS 0
 #define MODEL_PARTIALS "none"
 #define MODEL_HAS_INPUT_DERIVATIVES 1
+/* the model bounds the time and the states an importer may set */
+#define MODEL_HAS_RANGE_CHECKS 1
 
 typedef enum {
     vr_time = 0,

@@ -22,6 +22,17 @@ const ModelVariable model_variables[N_VALUE_REFERENCES] = {
 };
 
 double model_get_time(const ModelData *m) { return m->time; }
+
+const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    (void)m;
+    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
+    return NULL;
+}
+
+const char *model_check_states(const double x[], char *msg, int len) {
+    static const char *const names[N_STATES] = {"i"};
+    return model_refuse_states(x, names, N_STATES, msg, len);
+}
 void model_set_time(ModelData *m, double time) { m->time = time; }
 
 void model_set_defaults(ModelData *m) {
@@ -38,10 +49,19 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
     const NamedValue reals[] = {
         {"U", m->U}, {"R", m->R}, {"L", m->L}, {"kt", m->kt}, {"w", m->w}, {"der(w)", m->dw}, {"i_start", m->i_start},
     };
-    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
-    MODEL_REFUSE(m->R <= 0.0, "R", m->R, "R > 0");
-    MODEL_REFUSE(m->L <= 0.0, "L", m->L, "L > 0");
-    MODEL_REFUSE(m->kt <= 0.0, "kt", m->kt, "kt > 0");
+    if (model_refuse_magnitudes(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    if (model_refuse_positive("R", m->R, msg, len)) return msg;
+    if (model_refuse_positive("L", m->L, msg, len)) return msg;
+    if (model_refuse_positive("kt", m->kt, msg, len)) return msg;
+    const NamedValue derived[] = {{"R/L", m->R / m->L}, {"U/L", m->U / m->L}, {"kt w/L", m->kt * m->w / m->L},
+                                  {"kt der(w)/L", m->kt * m->dw / m->L}, {"kt i_start", m->kt * m->i_start},
+                                  {"kt U/R", m->kt * m->U / m->R}};
+    for (size_t k = 0; k < sizeof derived / sizeof derived[0]; k++)
+        if (!isfinite(derived[k].value) || (k == 0 && derived[k].value == 0.0)) {
+            snprintf(msg, (size_t)len, "the parameters make %s = %.17g, outside the double range", derived[k].name,
+                     derived[k].value);
+            return msg;
+        }
     return NULL;
 }
 
@@ -108,7 +128,8 @@ void model_workspace_prepare(void *work, const ModelData *m) { (void)work, (void
 /* i' = -a i + b0 + b1 s with a = R/L: exactly i(s) = ip(s) + (i0 - ip(0)) e^(-a s),
  * ip(s) = (b0 - b1/a)/a + (b1/a) s for the speed ramp w + dw s. */
 int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
-    (void)work, (void)msg, (void)len;
+    (void)work;
+    if (model_refuse_step(m->time, h, msg, len) || model_check_time(m, m->time + h, msg, len)) return 1;
     const double a = m->R / m->L, w0 = speed_at(m, m->time);
     const double b0 = (m->U - m->kt * w0) / m->L, b1 = -m->kt * m->dw / m->L;
     const double ip0 = (b0 - b1 / a) / a;
@@ -116,5 +137,6 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     m->time += h;
     m->dw = 0.0; /* an input's slope holds only for the step it was given for */
     m->t_input = m->time;
-    return 0;
+    const NamedValue states[] = {{"i", m->i}, {"tau", m->kt * m->i}};
+    return model_refuse_overflow(m->time, states, 2, msg, len);
 }

@@ -27,6 +27,17 @@ const ModelVariable model_variables[N_VALUE_REFERENCES] = {
 };
 
 double model_get_time(const ModelData *m) { return m->time; }
+
+const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    (void)m;
+    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
+    return NULL;
+}
+
+const char *model_check_states(const double x[], char *msg, int len) {
+    static const char *const names[N_STATES] = {"twist", "wL"};
+    return model_refuse_states(x, names, N_STATES, msg, len);
+}
 void model_set_time(ModelData *m, double time) { m->time = time; }
 
 void model_set_defaults(ModelData *m) {
@@ -44,10 +55,19 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
         {"c", m->c}, {"d", m->d}, {"J", m->J}, {"TL", m->TL}, {"w", m->w}, {"der(w)", m->dw},
         {"twist_start", m->twist_start}, {"wL_start", m->wL_start},
     };
-    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
-    MODEL_REFUSE(m->c <= 0.0, "c", m->c, "c > 0");
+    if (model_refuse_magnitudes(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    if (model_refuse_positive("c", m->c, msg, len)) return msg;
     MODEL_REFUSE(m->d < 0.0, "d", m->d, "d >= 0");
-    MODEL_REFUSE(m->J <= 0.0, "J", m->J, "J > 0");
+    if (model_refuse_positive("J", m->J, msg, len)) return msg;
+    const NamedValue derived[] = {{"c/J", m->c / m->J}, {"d/J", m->d / m->J}, {"TL/J", m->TL / m->J},
+                                  {"c twist_start", m->c * m->twist_start}, {"d wL_start", m->d * m->wL_start},
+                                  {"d w", m->d * m->w}, {"(d w + TL)/c", (m->d * m->w + m->TL) / m->c}};
+    for (size_t k = 0; k < sizeof derived / sizeof derived[0]; k++)
+        if (!isfinite(derived[k].value) || (k == 0 && derived[k].value == 0.0)) {
+            snprintf(msg, (size_t)len, "the parameters make %s = %.17g, outside the double range", derived[k].name,
+                     derived[k].value);
+            return msg;
+        }
     return NULL;
 }
 
@@ -129,7 +149,8 @@ void model_workspace_prepare(void *work, const ModelData *m) { (void)work, (void
  * b1 = (dw, 0): exactly y(s) = E(s) (y0 - p0) + p0 + p1 s, E = exp(M s),
  * p1 = -M^-1 b1, p0 = M^-1 (p1 - b0). */
 int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
-    (void)work, (void)msg, (void)len;
+    (void)work;
+    if (model_refuse_step(m->time, h, msg, len) || model_check_time(m, m->time + h, msg, len)) return 1;
     const double k = m->c / m->J, g = m->d / m->J, w0 = speed_at(m, m->time);
     /* M^-1 = [-g 1; -k 0] / k */
     const double b0x = w0, b0v = -m->TL / m->J, b1x = m->dw, b1v = 0.0;
@@ -153,5 +174,6 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     m->wL = k * eS * hx + (eC + (a - g) * eS) * hv + p0v + p1v * h;
     m->time += h;
     m->dw = 0.0; /* an input's slope holds only for the step it was given for */
-    return 0;
+    const NamedValue states[] = {{"twist", m->twist}, {"wL", m->wL}, {"tau", -m->c * m->twist}};
+    return model_refuse_overflow(m->time, states, 3, msg, len);
 }

@@ -16,6 +16,8 @@
 #define MODEL_PARTIALS "none"
 /* the model takes first-order input derivatives (fmi2SetRealInputDerivatives) */
 #define MODEL_HAS_INPUT_DERIVATIVES 1
+/* the model bounds the time and the states an importer may set */
+#define MODEL_HAS_RANGE_CHECKS 1
 
 typedef enum {
     vr_time = 0,

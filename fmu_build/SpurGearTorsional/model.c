@@ -140,6 +140,25 @@ void model_set_time(ModelData *m, double time) {
     periodic_split(time, tors_period(m), tors_switch_offset(m), &m->period_index, &m->offset);
 }
 
+/* Whole mesh periods are counted exactly up to 2^52. */
+static const double MAX_PERIODS = 4503599627370496.0;
+/* A communication step spans at most this many mesh periods, so that one
+ * doStep takes well under a second (about 0.7 ms per period with the exact
+ * solver, 4 ms with CVODE, through impacts). */
+static const double MAX_PERIODS_PER_STEP = 256.0;
+
+const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
+    MODEL_REFUSE(!(fabs(time) / tors_period(m) < MAX_PERIODS), "time", time,
+                 "|time| < 2^52 mesh periods 2 pi / omega_h");
+    return NULL;
+}
+
+const char *model_check_states(const double x[], char *msg, int len) {
+    static const char *const names[N_STATES] = {"phi1", "w1", "phi2", "w2"};
+    return model_refuse_states(x, names, N_STATES, msg, len);
+}
+
 /* ------------------------------------------------------------ life cycle */
 
 void model_set_defaults(ModelData *m) {
@@ -178,23 +197,38 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
         {"phi1_start", m->phi1_start}, {"w1_start", m->w1_start}, {"phi2_start", m->phi2_start},
         {"w2_start", m->w2_start},
     };
-    if (model_refuse_nonfinite(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
-    MODEL_REFUSE(m->I1 <= 0.0, "I1", m->I1, "I1 > 0");
-    MODEL_REFUSE(m->I2 <= 0.0, "I2", m->I2, "I2 > 0");
-    MODEL_REFUSE(m->rb1 <= 0.0, "rb1", m->rb1, "rb1 > 0");
-    MODEL_REFUSE(m->rb2 <= 0.0, "rb2", m->rb2, "rb2 > 0");
-    MODEL_REFUSE(m->km <= 0.0, "km", m->km, "km > 0");
+    if (model_refuse_magnitudes(reals, sizeof reals / sizeof reals[0], msg, len)) return msg;
+    if (model_refuse_positive("I1", m->I1, msg, len)) return msg;
+    if (model_refuse_positive("I2", m->I2, msg, len)) return msg;
+    if (model_refuse_positive("rb1", m->rb1, msg, len)) return msg;
+    if (model_refuse_positive("rb2", m->rb2, msg, len)) return msg;
+    if (model_refuse_positive("km", m->km, msg, len)) return msg;
     MODEL_REFUSE(m->a <= -1.0, "a", m->a, "a > -1 (double-tooth stiffness km (1 + a) must be positive)");
     MODEL_REFUSE(m->b >= 1.0, "b", m->b, "b < 1 (single-tooth stiffness km (1 - b) must be positive)");
     MODEL_REFUSE(!(m->eps > 1.0 && m->eps < 2.0), "eps", m->eps, "1 < eps < 2");
     MODEL_REFUSE(m->ch < 0.0, "ch", m->ch, "ch >= 0");
-    MODEL_REFUSE(m->bh <= 0.0, "bh", m->bh, "bh > 0");
+    if (model_refuse_positive("bh", m->bh, msg, len)) return msg;
     MODEL_REFUSE(m->ea < 0.0, "ea", m->ea, "ea >= 0");
-    MODEL_REFUSE(m->omega_h <= 0.0, "omega_h", m->omega_h, "omega_h > 0");
-    MODEL_REFUSE(m->rtol <= 0.0, "rtol", m->rtol, "rtol > 0");
-    MODEL_REFUSE(m->atol <= 0.0, "atol", m->atol, "atol > 0");
+    if (model_refuse_positive("omega_h", m->omega_h, msg, len)) return msg;
+    if (model_refuse_positive("rtol", m->rtol, msg, len)) return msg;
+    if (model_refuse_positive("atol", m->atol, msg, len)) return msg;
     MODEL_REFUSE(m->solver != SOLVER_CVODE && m->solver != SOLVER_EXACT, "solver", m->solver,
            "1 (CVODE) or 2 (exact piecewise-linear)");
+    /* the coefficients the integrators use must be doubles too */
+    const double me = tors_equivalent_mass(m);
+    const NamedValue derived[] = {
+        {"equivalent mass 1/(rb1^2/I1 + rb2^2/I2)", me}, {"double-tooth stiffness km (1 + a)", m->km * (1.0 + m->a)},
+        {"stiffness per mass km (1 + a) / me", m->km * (1.0 + m->a) / me}, {"damping per mass ch / me", m->ch / me},
+        {"error acceleration ea omega_h^2", m->ea * m->omega_h * m->omega_h},
+        {"force per mass rb1 tau1 / I1 - rb2 tau2 / I2", m->rb1 * m->tau1 / m->I1 - m->rb2 * m->tau2 / m->I2},
+        {"force rate rb1 der(tau1) / I1 - rb2 der(tau2) / I2", m->rb1 * m->dtau1 / m->I1 - m->rb2 * m->dtau2 / m->I2},
+    };
+    for (size_t k = 0; k < sizeof derived / sizeof derived[0]; k++)
+        if (!isfinite(derived[k].value) || (derived[k].value == 0.0 && k < 3)) {
+            snprintf(msg, (size_t)len, "the parameters make the %s = %.17g, outside the double range", derived[k].name,
+                     derived[k].value);
+            return msg;
+        }
     return NULL;
 }
 
@@ -298,8 +332,8 @@ void model_get_derivatives(const ModelData *m, double dx[]) {
 void model_get_event_indicators(const ModelData *m, double z[]) {
     double x, v;
     tors_mesh_state(m, &x, &v);
-    z[0] = x / m->bh - 1.0;
-    z[1] = x / m->bh + 1.0;
+    z[0] = x - m->bh; /* in metres: no division, so no overflow for any valid bh */
+    z[1] = x + m->bh;
 }
 
 /* An importer's root finder stops within its tolerance of x = +-bh, on either
@@ -388,6 +422,13 @@ static void set_rotor_states(ModelData *m, double q, double p, double x, double 
 
 int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     TorsWork *w = work;
+    if (model_refuse_step(model_get_time(m), h, msg, len)) return 1;
+    if (h > MAX_PERIODS_PER_STEP * tors_period(m)) {
+        snprintf(msg, (size_t)len, "communicationStepSize = %.17g is outside the allowed range: at most 256 mesh "
+                 "periods (%.17g s)", h, MAX_PERIODS_PER_STEP * tors_period(m));
+        return 1;
+    }
+    if (model_check_time(m, model_get_time(m) + h, msg, len)) return 1;
     if (m->solver == SOLVER_CVODE && !w->cvode) {
         snprintf(msg, (size_t)len, "solver = 1 (CVODE) is not available: this binary was built without CVODE");
         return 1;
@@ -396,6 +437,11 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     int64_t n_end;
     double offset_end;
     periodic_step_end(m->period_index, m->offset, h, T, tors_switch_offset(m), &n_end, &offset_end);
+    if (h > 0.0 && n_end == m->period_index && offset_end <= m->offset) {
+        snprintf(msg, (size_t)len, "communicationStepSize = %.17g is below the time resolution at t = %.17g "
+                 "(16 ulps of the mesh period or of the time)", h, model_get_time(m));
+        return 1;
+    }
     const double h_exact = (double)(n_end - m->period_index) * T + (offset_end - m->offset);
     double q, p, x, v;
     rigid_body_step(m, h_exact, &q, &p);
@@ -418,6 +464,8 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     }
     m->phase = tors_phase_at(m, m->offset);
     set_rotor_states(m, q, p, x, v);
+    const NamedValue states[] = {{"phi1", m->phi1}, {"w1", m->w1}, {"phi2", m->phi2}, {"w2", m->w2}};
+    if (model_refuse_overflow(model_get_time(m), states, 4, msg, len)) return 1;
     /* an input's slope holds only for the step it was given for */
     m->dtau1 = m->dtau2 = 0.0;
     m->t_input = model_get_time(m);
