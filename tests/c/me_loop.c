@@ -51,8 +51,11 @@ fmi2Status me_run(fmi2Component c, double t0, double t_end, double h) {
         check_finite_array("fmi2GetContinuousStates", s, x, nx);
         if ((s = CALL("fmi2GetDerivatives", IMP.api.GetDerivatives(c, dx, nx))) > fmi2Warning) return s;
         check_finite_array("fmi2GetDerivatives", s, dx, nx);
+        const double t_next = time_event ? info.nextEventTime : t + step;
+        /* the importer's own limit: a step below the time's resolution */
+        if (!(t_next > t)) break;
         for (size_t i = 0; i < nx; i++) x[i] += step * dx[i];
-        t = time_event ? info.nextEventTime : t + step;
+        t = t_next;
         if ((s = CALL("fmi2SetTime", IMP.api.SetTime(c, t))) > fmi2Warning) return s;
         if ((s = CALL("fmi2SetContinuousStates", IMP.api.SetContinuousStates(c, x, nx))) > fmi2Warning) return s;
         s = CALL("fmi2GetEventIndicators", IMP.api.GetEventIndicators(c, z, nz));
