@@ -153,7 +153,7 @@ def test_heavy_damping_in_contact_at_the_issue_point(slaves):
 # ------------------------------------------- 3. huge communication steps
 
 
-@pytest.mark.parametrize("solver, h_max", [(SOLVER_EXACT, 1e5), (SOLVER_CVODE, 1e3)])
+@pytest.mark.parametrize("solver, h_max", [(SOLVER_EXACT, 1e5), (SOLVER_CVODE, 1e4)])
 def test_a_step_beyond_the_maximum_is_refused_and_the_instance_goes_on(slaves, solver, h_max):
     s = slaves("CS").initialize(GearParams(), 0.5, 0.0, solver=solver)
     before = s.state()

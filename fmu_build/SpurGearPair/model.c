@@ -34,9 +34,9 @@ static const double PI = 3.1415926535897932384626433832795;
 /* longest communication step: whole excitation periods and time units of
  * tau, per integrator (each bounds the work of one doStep) */
 #define EXACT_STEP_PERIODS_MAX 1e5
-#define EXACT_STEP_TAU_MAX 1e6
-#define CVODE_STEP_PERIODS_MAX 1e3
-#define CVODE_STEP_TAU_MAX 1e4
+#define EXACT_STEP_TAU_MAX 4e5
+#define CVODE_STEP_PERIODS_MAX 1e4
+#define CVODE_STEP_TAU_MAX 2e4
 
 #define REAL_PARAMETER(name) {#name, VAR_REAL, ACCESS_BEFORE_INIT, VAR_AT(name)}
 #define REAL_COMPUTED(name) {name, VAR_REAL, ACCESS_READ, VAR_COMPUTED}
