@@ -25,8 +25,7 @@ double model_get_time(const ModelData *m) { return m->time; }
 
 const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
     (void)m;
-    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
-    return NULL;
+    return model_refuse_time(time, msg, len);
 }
 
 const char *model_check_states(const double x[], char *msg, int len) {
@@ -56,13 +55,7 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
     const NamedValue derived[] = {{"R/L", m->R / m->L}, {"U/L", m->U / m->L}, {"kt w/L", m->kt * m->w / m->L},
                                   {"kt der(w)/L", m->kt * m->dw / m->L}, {"kt i_start", m->kt * m->i_start},
                                   {"kt U/R", m->kt * m->U / m->R}};
-    for (size_t k = 0; k < sizeof derived / sizeof derived[0]; k++)
-        if (!isfinite(derived[k].value) || (k == 0 && derived[k].value == 0.0)) {
-            snprintf(msg, (size_t)len, "the parameters make %s = %.17g, outside the double range", derived[k].name,
-                     derived[k].value);
-            return msg;
-        }
-    return NULL;
+    return model_refuse_derived(derived, sizeof derived / sizeof derived[0], 1, msg, len);
 }
 
 const char *model_check_restored(const ModelData *m) {

@@ -148,7 +148,7 @@ static const double MAX_PERIODS = 4503599627370496.0;
 static const double MAX_PERIODS_PER_STEP = 256.0;
 
 const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
-    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
+    if (model_refuse_time(time, msg, len)) return msg;
     MODEL_REFUSE(!(fabs(time) / tors_period(m) < MAX_PERIODS), "time", time,
                  "|time| < 2^52 mesh periods 2 pi / omega_h");
     return NULL;
@@ -223,13 +223,7 @@ const char *model_validate(const ModelData *m, char *msg, int len) {
         {"force per mass rb1 tau1 / I1 - rb2 tau2 / I2", m->rb1 * m->tau1 / m->I1 - m->rb2 * m->tau2 / m->I2},
         {"force rate rb1 der(tau1) / I1 - rb2 der(tau2) / I2", m->rb1 * m->dtau1 / m->I1 - m->rb2 * m->dtau2 / m->I2},
     };
-    for (size_t k = 0; k < sizeof derived / sizeof derived[0]; k++)
-        if (!isfinite(derived[k].value) || (derived[k].value == 0.0 && k < 3)) {
-            snprintf(msg, (size_t)len, "the parameters make the %s = %.17g, outside the double range", derived[k].name,
-                     derived[k].value);
-            return msg;
-        }
-    return NULL;
+    return model_refuse_derived(derived, sizeof derived / sizeof derived[0], 3, msg, len);
 }
 
 const char *model_check_restored(const ModelData *m) {

@@ -53,6 +53,26 @@ static inline const char *model_refuse_positive(const char *name, double value, 
     return msg;
 }
 
+/* NULL when every derived coefficient is finite (and, for the first n_nonzero, nonzero), else
+ * "the parameters make <name> = <value>, outside the double range". */
+static inline const char *model_refuse_derived(const NamedValue *values, size_t n, size_t n_nonzero, char *msg,
+                                               int len) {
+    for (size_t k = 0; k < n; k++)
+        if (!isfinite(values[k].value) || (k < n_nonzero && values[k].value == 0.0)) {
+            if (msg && len > 0)
+                snprintf(msg, (size_t)len, "the parameters make %s = %.17g, outside the double range", values[k].name,
+                         values[k].value);
+            return msg;
+        }
+    return NULL;
+}
+
+/* NULL when a time is finite and within MODEL_MAX_MAGNITUDE (fmi2SetupExperiment, fmi2SetTime, step ends). */
+static inline const char *model_refuse_time(double time, char *msg, int len) {
+    MODEL_REFUSE(!(fabs(time) <= MODEL_MAX_MAGNITUDE), "time", time, MODEL_MAGNITUDE_RANGE);
+    return NULL;
+}
+
 /* NULL when every state is within MODEL_MAX_MAGNITUDE (fmi2SetContinuousStates). */
 static inline const char *model_refuse_states(const double x[], const char *const names[], size_t n, char *msg,
                                               int len) {
