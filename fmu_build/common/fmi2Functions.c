@@ -729,6 +729,24 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     return fmi2OK;
 }
 
+/* ------------------------------------- a model's optional entry points */
+
+fmi2Status fmu_check_step_allowed(fmi2Component c, const char *fn) {
+    ENTER(c, fn, ST_ANY)
+    ONLY_FOR(fmi2CoSimulation, fn)
+    if (inst->state != ST_STEP_COMPLETE) return refuse(inst, fn, "not allowed in state %s", state_name(inst->state));
+    return fmi2OK;
+}
+
+fmi2Status fmu_refuse(fmi2Component c, const char *fn, const char *fmt, ...) {
+    char buf[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    return c ? refuse((Instance *)c, fn, "%s", buf) : fmi2Error;
+}
+
 fmi2Status fmi2CancelStep(fmi2Component c) {
     ENTER(c, "fmi2CancelStep", ST_STEP_COMPLETE)
     return refuse(inst, "fmi2CancelStep", "doStep never runs asynchronously, there is nothing to cancel");

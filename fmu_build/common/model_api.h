@@ -16,6 +16,7 @@
  * X-macro MODEL_FIELDS(FIELD) listing every member of the model data and
  * MODEL_PARTIALS (a sentence naming the available partial derivatives). */
 #include "config.h"
+#include "fmi2Functions.h"
 
 /* The model data: one struct, generated from the model's field list so that
  * the FMU-state serializer packs exactly these members and nothing else. */
@@ -119,5 +120,15 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len);
  * with a message naming what was refused. */
 int model_set_input_derivative(ModelData *m, unsigned vr, int order, double value, char *msg, int len);
 #endif
+
+/* ------------------------------------------ optional non-FMI entry points */
+
+/* For a model's own exported functions beside the FMI ones (e.g.
+ * SpurGearPair/batch.h), so they check and report like every FMI entry
+ * point: fmi2OK if fmi2DoStep may be called on c now, else fmi2Error with
+ * the message fmi2DoStep would log, under the name fn. */
+fmi2Status fmu_check_step_allowed(fmi2Component c, const char *fn);
+/* Logs "fn: message" (printf-style) as an error of instance c; fmi2Error. */
+fmi2Status fmu_refuse(fmi2Component c, const char *fn, const char *fmt, ...);
 
 #endif
