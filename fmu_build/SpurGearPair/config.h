@@ -18,6 +18,10 @@
 #define N_EVENT_INDICATORS 2
 #define MODEL_HAS_RANGE_CHECKS
 #define MODEL_PARTIALS "unknowns are der(X), der(V), k, f, Fmesh; knowns X, V"
+/* |X|, |V| beyond this: outside the range on which the solvers were
+ * measured to be right; a step whose state leaves it (an unbounded,
+ * e.g. parametrically resonant, response) is refused there, not carried on */
+#define STATE_MAX 1e6
 
 typedef enum {
     vr_time = 0,

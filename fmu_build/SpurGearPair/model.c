@@ -23,7 +23,6 @@ static const double PI = 3.1415926535897932384626433832795;
 #define FAH_MAX 100.0
 #define A_MAX 100.0
 #define B_MIN (-100.0)
-#define STATE_MAX 1e6
 #define RTOL_MIN 1e-14
 #define RTOL_MAX 1e-2
 #define ATOL_MIN 1e-20
