@@ -7,7 +7,10 @@ LIBDIR := /usr/lib/x86_64-linux-gnu
 SUNDIALS_STATIC := $(addprefix $(LIBDIR)/libsundials_,cvode.a sunlinsoldense.a sunmatrixdense.a sunnonlinsolnewton.a nvecserial.a)
 FMU_COMMON := fmu_build/common
 FMU_COMMON_FILES := $(wildcard $(FMU_COMMON)/*.c $(FMU_COMMON)/*.h)
-FMU_CFLAGS := -std=c11 -O2 -fPIC -fvisibility=hidden -Wall -Wextra -Werror -DFMU_WITH_CVODE
+FMU_CFLAGS := -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Werror -DFMU_WITH_CVODE
+# value-safe optimization only (no fast-math): results bit-identical to -O2, the
+# exact solver 16 % fewer instructions (fmu_build/README.md, "Cost per period")
+FMU_OPTFLAGS := -O3 -flto -fno-math-errno
 FMUS := $(patsubst fmu_build/%/modelDescription.xml,%,$(wildcard fmu_build/*/modelDescription.xml))
 FMU_FILES := $(FMUS:%=build/%.fmu)
 
@@ -20,7 +23,7 @@ fmu: $(FMU_FILES)
 build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/*) \
              fmu_build/%/modelDescription.xml $(FMU_COMMON_FILES) mk/fmu.mk
 	@rm -rf build/$*.dir && mkdir -p build/$*.dir/binaries/linux64 build/$*.dir/sources build/$*.dir/documentation
-	gcc $(FMU_CFLAGS) -Ifmu_build/$* -I$(FMU_COMMON) -shared -o build/$*.dir/binaries/linux64/$*.so \
+	gcc $(FMU_CFLAGS) $(FMU_OPTFLAGS) -Ifmu_build/$* -I$(FMU_COMMON) -shared -o build/$*.dir/binaries/linux64/$*.so \
 	  $(call fmu_c_sources,$*) -Wl,--exclude-libs,ALL -Wl,--no-undefined $(SUNDIALS_STATIC) -lm
 	cp fmu_build/$*/modelDescription.xml build/$*.dir/
 	cp fmu_build/$*/*.c fmu_build/$*/*.h $(FMU_COMMON_FILES) build/$*.dir/sources/
