@@ -9,7 +9,7 @@ FMU_COMMON := fmu_build/common
 FMU_COMMON_FILES := $(wildcard $(FMU_COMMON)/*.c $(FMU_COMMON)/*.h)
 FMU_CFLAGS := -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Werror -DFMU_WITH_CVODE
 # value-safe optimization only (no fast-math): results bit-identical to -O2, the
-# exact solver 16 % fewer instructions (fmu_build/README.md, "Cost per period")
+# exact solver 15 % fewer instructions (fmu_build/README.md, "Cost per period")
 FMU_OPTFLAGS := -O3 -flto -fno-math-errno
 FMUS := $(patsubst fmu_build/%/modelDescription.xml,%,$(wildcard fmu_build/*/modelDescription.xml))
 FMU_FILES := $(FMUS:%=build/%.fmu)
