@@ -111,7 +111,10 @@ def test_zip_layout(fmu_path):
     assert SO_MEMBER in names
     sources = {n for n in names if n.startswith("sources/") and not n.endswith("/")}
     docs = {n for n in names if n.startswith("documentation/") and not n.endswith("/")}
-    assert {"sources/fmi2.c", "sources/model.c", "sources/model.h"} <= sources, sorted(sources)
+    # the generic plumbing, the model's own files and the FMI headers a third party compiles against
+    assert {"sources/fmi2Functions.c", "sources/model_api.h", "sources/model.c", "sources/config.h",
+            "sources/fmi2Functions.h", "sources/fmi2FunctionTypes.h", "sources/fmi2TypesPlatform.h"} <= sources, \
+        sorted(sources)
     assert "documentation/index.html" in docs, sorted(docs)
 
 
@@ -151,10 +154,15 @@ def _exported(so_path) -> set[str]:
     return {line.split()[-1] for line in out.splitlines() if len(line.split()) >= 3}
 
 
+#: documented non-FMI entry points (INTERFACE.md, "Batch entry point")
+EXTRA_EXPORTS = {"spurgear_run_periods"}
+
+
 def test_only_fmi2_symbols_are_exported(so_path):
     exported = _exported(so_path)
-    others = sorted(s for s in exported if not s.startswith("fmi2"))
+    others = sorted(s for s in exported if not s.startswith("fmi2") and s not in EXTRA_EXPORTS)
     assert not others, f"symbols outside the FMI API are exported: {others[:20]}"
+    assert EXTRA_EXPORTS <= exported
 
 
 def test_all_fmi2_functions_are_exported(so_path):

@@ -375,8 +375,8 @@ def test_modelica_variables_match_model_description():
             assert float(fmu["t_start"]) == _literal(var["binding"]) == defaults[name], name
         elif var["causality"] != "Empty":
             assert fmu["causality"] == "output", name
-        else:  # the states X, V
-            assert fmu["causality"] == "local" and fmu.get("initial") == "exact", name
+        else:  # the states X, V (outputs of the FMU, issue 9)
+            assert fmu["causality"] == "output" and fmu.get("initial") == "exact", name
             assert float(fmu["t_start"]) == _literal(var["start"]) == 0, name
             assert _literal(var["fixed"]) is True, name
 

@@ -1,20 +1,17 @@
-/* FMI 2.0 entry points (Model Exchange and Co-Simulation) for SpurGearPair.
+/* Generic FMI 2.0 entry points (Model Exchange and Co-Simulation).
  *
- * Plumbing only: argument and state checks, value access, FMU states. The
- * equations live in model.c, the Co-Simulation integrators in exact.c and
- * cvode_cs.c. */
-#include <float.h>
-#include <stdint.h>
+ * Plumbing only: the state machine, argument and state checks, value access
+ * through the model's variable table, FMU states and their serialization.
+ * Everything about a particular model comes through model_api.h. */
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "cvode_cs.h"
-#include "exact.h"
 #include "fmi2Functions.h"
-#include "model.h"
+#include "model_api.h"
 
 typedef enum {
     ST_INSTANTIATED = 1 << 0,
@@ -37,52 +34,19 @@ typedef struct {
     int logging;
     ModelState state;
     ModelData m;
-    ExactSolver exact;
-    CvodeSolver *cvode;
+    void *work;
     double start_time;
 } Instance;
 
-/* What an FMU state holds: the model data and the mode it was taken in. */
+/* What an FMU state holds: the model data, the mode it was taken in and the
+ * interface of the instance it came from (a state is only valid there). */
 typedef struct {
     ModelData m;
     ModelState state;
+    fmi2Type type;
 } SavedState;
 
-static const char SERIAL_MAGIC[8] = "SGPAIR03";
-
-/* FNV-1a over the payload: a serialized state that was altered is refused
- * instead of being loaded as a plausible-looking wrong state. */
-static uint64_t checksum(const unsigned char *bytes, size_t n) {
-    uint64_t h = 1469598103934665603ULL;
-    for (size_t i = 0; i < n; i++) {
-        h ^= bytes[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
-}
-
-#define SERIAL_SIZE (sizeof SERIAL_MAGIC + sizeof(SavedState) + sizeof(uint64_t))
-
-/* Everything a restored state must satisfy besides valid parameters. */
-static const char *saved_state_problem(const SavedState *s) {
-    const ModelData *m = &s->m;
-    const ModelState known = ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE |
-                             ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
-    if (s->state == 0 || (s->state & ~known) || (s->state & (s->state - 1))) return "unknown mode";
-    if (m->contact < -1 || m->contact > 1) return "contact outside -1, 0, 1";
-    if (m->phase != PHASE_DOUBLE && m->phase != PHASE_SINGLE) return "stiffness phase outside 0, 1";
-    if (!(m->offset >= 0.0 && m->offset < model_period(m))) return "time offset outside [0, 2 pi / Omega)";
-    if (m->n_contact < 0 || m->n_grazing < 0) return "negative event counters";
-    if (!isfinite(m->t_contact) || !isfinite(m->x_min) || !isfinite(m->x_max) || !isfinite(m->tan_x) ||
-        !isfinite(m->tan_v) || !isfinite(m->tan_log))
-        return "non-finite diagnostics";
-    for (int i = 0; i < 2; i++)
-        for (int j = 0; j < 2; j++)
-            if (!isfinite(m->step_jac[i][j])) return "non-finite step Jacobian";
-    if (m->step_jac_exp < -1000000 || m->step_jac_exp > 1000000) return "step Jacobian exponent out of range";
-    if (!isfinite(model_time(m))) return "time is not finite";
-    return NULL;
-}
+/* ----------------------------------------------------------- messages */
 
 static void log_msg(const Instance *c, fmi2Status status, const char *category, const char *fmt, ...) {
     if (!c || !c->cb.logger) return;
@@ -118,6 +82,20 @@ static const char *state_name(ModelState s) {
     }
 }
 
+#ifndef MODEL_HAS_RANGE_CHECKS
+static const char *model_check_time(const ModelData *m, double time, char *msg, int len) {
+    (void)m, (void)time, (void)msg, (void)len;
+    return NULL;
+}
+
+static const char *model_check_states(const double x[], char *msg, int len) {
+    (void)x, (void)msg, (void)len;
+    return NULL;
+}
+#endif
+
+static const char *type_name(fmi2Type t) { return t == fmi2CoSimulation ? "Co-Simulation" : "Model Exchange"; }
+
 /* Every entry point starts here: a null instance or a call in the wrong
  * state is an error, never undefined behaviour. */
 #define ENTER(c, fn, allowed)                                                                       \
@@ -126,92 +104,51 @@ static const char *state_name(ModelState s) {
     if (!(inst->state & (allowed)))                                                                 \
         return refuse(inst, fn, "not allowed in state %s", state_name(inst->state));
 
+/* Functions of one interface only. */
+#define ONLY_FOR(type_wanted, fn)                                                                   \
+    if (inst->type != (type_wanted))                                                                \
+        return refuse(inst, fn, "is a %s function; this instance is %s", type_name(type_wanted),     \
+                      type_name(inst->type));
+
 #define NEED(ptr, fn, what)                                                                         \
     if ((ptr) == NULL) return refuse(inst, fn, "%s is a null pointer", what);
 
-/* ---------------------------------------------------------------- values */
-
-static double *real_parameter(ModelData *m, fmi2ValueReference vr) {
-    switch (vr) {
-    case vr_zeta: return &m->zeta;
-    case vr_Omega: return &m->Omega;
-    case vr_Fm: return &m->Fm;
-    case vr_Fah: return &m->Fah;
-    case vr_a: return &m->a;
-    case vr_b: return &m->b;
-    case vr_eps: return &m->eps;
-    case vr_phi: return &m->phi;
-    case vr_rtol: return &m->rtol;
-    case vr_atol: return &m->atol;
-    case vr_X: return &m->X;
-    case vr_V: return &m->V;
-    default: return NULL;
-    }
-}
-
-static double acceleration(const ModelData *m) {
-    double dx, dv;
-    model_derivatives(m, m->offset, m->X, m->V, m->contact, m->phase, &dx, &dv);
-    return dv;
-}
-
-static int get_real(const Instance *c, fmi2ValueReference vr, double *out) {
-    const ModelData *m = &c->m;
-    const int me = c->type == fmi2ModelExchange;
-    switch (vr) {
-    case vr_time: *out = model_time(m); return 1;
-    case vr_der_X: *out = m->V; return 1;
-    case vr_der_V: *out = acceleration(m); return 1;
-    case vr_k: *out = model_stiffness(m); return 1;
-    case vr_f: *out = model_dead_zone(m->X, m->contact); return 1;
-    case vr_Fmesh: *out = model_stiffness(m) * model_dead_zone(m->X, m->contact); return 1;
-    case vr_Xmin: *out = me ? m->X : m->x_min; return 1;
-    case vr_Xmax: *out = me ? m->X : m->x_max; return 1;
-    case vr_tContact: *out = m->t_contact; return 1;
-    case vr_tanX: *out = m->tan_x; return 1;
-    case vr_tanV: *out = m->tan_v; return 1;
-    case vr_tanLog: *out = m->tan_log; return 1;
-    case vr_dX_dX0: *out = model_step_jacobian(m, 0, 0); return 1;
-    case vr_dX_dV0: *out = model_step_jacobian(m, 0, 1); return 1;
-    case vr_dV_dX0: *out = model_step_jacobian(m, 1, 0); return 1;
-    case vr_dV_dV0: *out = model_step_jacobian(m, 1, 1); return 1;
-    default: {
-        double *p = real_parameter((ModelData *)m, vr);
-        if (!p) return 0;
-        *out = *p;
-        return 1;
-    }
-    }
-}
-
-static int get_integer(const ModelData *m, fmi2ValueReference vr, int *out) {
-    switch (vr) {
-    case vr_contact: *out = m->contact; return 1;
-    case vr_solver: *out = m->solver; return 1;
-    case vr_nContact: *out = m->n_contact; return 1;
-    case vr_nGrazing: *out = m->n_grazing; return 1;
-    default: return 0;
-    }
-}
+/* ------------------------------------------------------ variable table */
 
 static const char *variable_name(fmi2ValueReference vr) {
-    static const char *names[N_VALUE_REFERENCES] = {
-        "time", "X", "der(X)", "V", "der(V)", "zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi", "rtol",
-        "atol", "k", "f", "Fmesh", "Xmin", "Xmax", "tContact", "contact", "solver", "nContact", "nGrazing",
-        "tanX", "tanV", "tanLog", "dX_dX0", "dX_dV0", "dV_dX0", "dV_dV0"};
-    return vr < N_VALUE_REFERENCES ? names[vr] : "?";
+    return vr < N_VALUE_REFERENCES ? model_variables[vr].name : "?";
+}
+
+static const ModelVariable *variable_of(fmi2ValueReference vr, VariableType type) {
+    return vr < N_VALUE_REFERENCES && model_variables[vr].type == type ? &model_variables[vr] : NULL;
+}
+
+static double *real_at(ModelData *m, const ModelVariable *v) { return (double *)((char *)m + v->offset); }
+
+static int *integer_at(ModelData *m, const ModelVariable *v) { return (int *)((char *)m + v->offset); }
+
+static int get_real(const Instance *c, fmi2ValueReference vr, double *out) {
+    const ModelVariable *v = variable_of(vr, VAR_REAL);
+    if (!v) return 0;
+    if (v->offset == VAR_COMPUTED) return model_get_computed_real(&c->m, c->type == fmi2CoSimulation, vr, out);
+    *out = *real_at((ModelData *)&c->m, v);
+    return 1;
+}
+
+/* Modes in which a variable with this access may be set. */
+static ModelState settable_in(VariableAccess access) {
+    switch (access) {
+    case ACCESS_BEFORE_INIT: return ST_INSTANTIATED | ST_INIT;
+    case ACCESS_INPUT: return ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE;
+    default: return 0;
+    }
 }
 
 /* Refreshes the discrete state and derived data after the parameters or
  * start values may have changed. */
 static void settle(Instance *c) {
-    ModelData *m = &c->m;
-    model_set_time(m, c->start_time);
-    m->phase = model_phase_at(m, m->offset);
-    m->contact = model_region_of(m->X);
-    m->t_contact = c->start_time;
-    model_reset_step_diagnostics(m);
-    exact_setup(&c->exact, m);
+    model_initialize(&c->m, c->start_time);
+    model_workspace_prepare(c->work, &c->m);
 }
 
 /* ----------------------------------------------------- common functions */
@@ -226,6 +163,13 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
     if (nCategories > 0) NEED(categories, "fmi2SetDebugLogging", "categories")
     inst->logging = loggingOn ? 1 : 0;
     return fmi2OK;
+}
+
+static char *copy_string(const char *s) {
+    const size_t n = strlen(s) + 1;
+    char *copy = malloc(n);
+    if (copy) memcpy(copy, s, n);
+    return copy;
 }
 
 fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2String fmuGUID,
@@ -251,23 +195,20 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     Instance *c = calloc(1, sizeof *c);
     if (!c) return NULL;
     c->cb = *functions;
-    c->name = strdup(instanceName);
+    c->name = copy_string(instanceName);
     c->type = fmuType;
     c->logging = loggingOn ? 1 : 0;
     c->state = ST_INSTANTIATED;
-    model_set_defaults(&c->m);
-    if (fmuType == fmi2CoSimulation) {
-        char msg[256];
-        c->cvode = cvode_solver_create(msg, sizeof msg);
-        if (!c->cvode) {
-            refuse(c, "fmi2Instantiate", "%s", msg);
-            free(c->name);
-            free(c);
-            return NULL;
-        }
-    }
     if (!c->name) {
-        cvode_solver_free(c->cvode);
+        free(c);
+        return NULL;
+    }
+    model_set_defaults(&c->m);
+    char msg[256];
+    c->work = model_workspace_create(fmuType == fmi2CoSimulation, msg, sizeof msg);
+    if (!c->work) {
+        refuse(c, "fmi2Instantiate", "%s", msg);
+        free(c->name);
         free(c);
         return NULL;
     }
@@ -278,7 +219,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
 void fmi2FreeInstance(fmi2Component c) {
     Instance *inst = (Instance *)c;
     if (!inst) return;
-    cvode_solver_free(inst->cvode);
+    model_workspace_free(inst->work);
     free(inst->name);
     free(inst);
 }
@@ -292,9 +233,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     if (toleranceDefined && !(tolerance > 0.0 && isfinite(tolerance)))
         return refuse(inst, "fmi2SetupExperiment", "tolerance = %g is outside the allowed range: tolerance > 0",
                       tolerance);
+    char msg[256];
+    if (model_check_time(&inst->m, startTime, msg, sizeof msg)) return refuse(inst, "fmi2SetupExperiment", "%s", msg);
     inst->start_time = startTime;
-    /* the importer's tolerance tightens the FMU's own, never loosens it */
-    if (toleranceDefined && tolerance < inst->m.rtol) inst->m.rtol = tolerance;
+    if (toleranceDefined) model_apply_tolerance(&inst->m, tolerance);
     settle(inst);
     return fmi2OK;
 }
@@ -338,19 +280,28 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     ENTER(c, "fmi2GetReal", ST_ANY)
     if (nvr == 0) return fmi2OK;
     NEED(vr, "fmi2GetReal", "vr") NEED(value, "fmi2GetReal", "value")
-    for (size_t i = 0; i < nvr; i++)
+    fmi2Status status = fmi2OK;
+    for (size_t i = 0; i < nvr; i++) {
         if (!get_real(inst, vr[i], &value[i]))
             return refuse(inst, "fmi2GetReal", "%u is not the value reference of a Real variable", vr[i]);
-    return fmi2OK;
+        if (!isfinite(value[i])) {
+            log_msg(inst, fmi2Warning, "logStatusWarning", "fmi2GetReal: %s = %g is beyond the double range",
+                    variable_name(vr[i]), value[i]);
+            status = fmi2Warning;
+        }
+    }
+    return status;
 }
 
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
     ENTER(c, "fmi2GetInteger", ST_ANY)
     if (nvr == 0) return fmi2OK;
     NEED(vr, "fmi2GetInteger", "vr") NEED(value, "fmi2GetInteger", "value")
-    for (size_t i = 0; i < nvr; i++)
-        if (!get_integer(&inst->m, vr[i], &value[i]))
-            return refuse(inst, "fmi2GetInteger", "%u is not the value reference of an Integer variable", vr[i]);
+    for (size_t i = 0; i < nvr; i++) {
+        const ModelVariable *v = variable_of(vr[i], VAR_INTEGER);
+        if (!v) return refuse(inst, "fmi2GetInteger", "%u is not the value reference of an Integer variable", vr[i]);
+        value[i] = *integer_at(&inst->m, v);
+    }
     return fmi2OK;
 }
 
@@ -366,43 +317,47 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return nvr == 0 ? fmi2OK : refuse(inst, "fmi2GetString", "the model has no String variables");
 }
 
+/* Sets Real or Integer values: every element is checked and the whole call is
+ * validated on a copy before anything is applied, so a refused call leaves the
+ * instance as it was. */
+static fmi2Status set_values(Instance *inst, const char *fn, VariableType type, const fmi2ValueReference vr[],
+                             size_t nvr, const double *reals, const int *integers) {
+    const char *type_name = type == VAR_REAL ? "Real" : "Integer";
+    ModelData trial;
+    memcpy(&trial, &inst->m, sizeof trial);
+    for (size_t i = 0; i < nvr; i++) {
+        const ModelVariable *v = variable_of(vr[i], type);
+        if (!v || v->offset == VAR_COMPUTED || !settable_in(v->access))
+            return refuse(inst, fn, "%u (%s) is not a settable %s variable", vr[i], variable_name(vr[i]), type_name);
+        if (!(inst->state & settable_in(v->access)))
+            return refuse(inst, fn, "%s can only be set before initialization ends (state %s)", v->name,
+                          state_name(inst->state));
+        if (type == VAR_REAL)
+            *real_at(&trial, v) = reals[i];
+        else
+            *integer_at(&trial, v) = integers[i];
+    }
+    char msg[256];
+    if (model_validate(&trial, msg, sizeof msg)) return refuse(inst, fn, "%s", msg);
+    memcpy(&inst->m, &trial, sizeof trial);
+    /* parameters and start values re-derive the initial state; inputs set after
+     * initialization only change the input */
+    if (inst->state & (ST_INSTANTIATED | ST_INIT)) settle(inst);
+    return fmi2OK;
+}
+
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
     ENTER(c, "fmi2SetReal", ST_ANY)
     if (nvr == 0) return fmi2OK;
     NEED(vr, "fmi2SetReal", "vr") NEED(value, "fmi2SetReal", "value")
-    for (size_t i = 0; i < nvr; i++) {
-        ModelData trial = inst->m;
-        double *p = real_parameter(&trial, vr[i]);
-        if (!p) return refuse(inst, "fmi2SetReal", "%u (%s) is not a settable Real variable", vr[i], variable_name(vr[i]));
-        if (!(inst->state & (ST_INSTANTIATED | ST_INIT)))
-            return refuse(inst, "fmi2SetReal", "%s can only be set before initialization ends (state %s)",
-                          variable_name(vr[i]), state_name(inst->state));
-        *p = value[i];
-        char msg[256];
-        if (model_validate(&trial, msg, sizeof msg)) return refuse(inst, "fmi2SetReal", "%s", msg);
-        inst->m = trial;
-    }
-    settle(inst);
-    return fmi2OK;
+    return set_values(inst, "fmi2SetReal", VAR_REAL, vr, nvr, value, NULL);
 }
 
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
     ENTER(c, "fmi2SetInteger", ST_ANY)
     if (nvr == 0) return fmi2OK;
     NEED(vr, "fmi2SetInteger", "vr") NEED(value, "fmi2SetInteger", "value")
-    for (size_t i = 0; i < nvr; i++) {
-        if (vr[i] != vr_solver)
-            return refuse(inst, "fmi2SetInteger", "%u (%s) is not a settable Integer variable", vr[i], variable_name(vr[i]));
-        if (!(inst->state & (ST_INSTANTIATED | ST_INIT)))
-            return refuse(inst, "fmi2SetInteger", "solver can only be set before initialization ends (state %s)",
-                          state_name(inst->state));
-        ModelData trial = inst->m;
-        trial.solver = value[i];
-        char msg[256];
-        if (model_validate(&trial, msg, sizeof msg)) return refuse(inst, "fmi2SetInteger", "%s", msg);
-        inst->m = trial;
-    }
-    return fmi2OK;
+    return set_values(inst, "fmi2SetInteger", VAR_INTEGER, vr, nvr, NULL, value);
 }
 
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
@@ -419,13 +374,95 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 
 /* ---------------------------------------------------------- FMU states */
 
+/* The serialized form: magic, the model's GUID, the mode, then every member
+ * of the model data packed in field order (no padding, so equal states give
+ * equal bytes), then an FNV-1a checksum of everything before it. */
+static const char SERIAL_MAGIC[8] = {'F', 'M', 'U', 'S', 'T', 'A', 'T', '2'};
+
+typedef struct {
+    size_t offset, size;
+} FieldSpan;
+
+#define MODEL_FIELD_SPAN(type, name, dims) {offsetof(ModelData, name), sizeof(((ModelData *)0)->name)},
+static const FieldSpan model_fields[] = {MODEL_FIELDS(MODEL_FIELD_SPAN)};
+enum { N_MODEL_FIELDS = sizeof model_fields / sizeof model_fields[0] };
+
+static const size_t GUID_BYTES = sizeof MODEL_GUID - 1;
+
+static size_t packed_model_size(void) {
+    size_t n = 0;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) n += model_fields[i].size;
+    return n;
+}
+
+static size_t serial_size(void) {
+    return sizeof SERIAL_MAGIC + GUID_BYTES + 2 * sizeof(int32_t) + packed_model_size() + sizeof(uint64_t);
+}
+
+static uint64_t checksum(const unsigned char *bytes, size_t n) {
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < n; i++) {
+        h ^= bytes[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+static void serialize(const SavedState *s, unsigned char *out) {
+    memcpy(out, SERIAL_MAGIC, sizeof SERIAL_MAGIC);
+    out += sizeof SERIAL_MAGIC;
+    memcpy(out, MODEL_GUID, GUID_BYTES);
+    out += GUID_BYTES;
+    const int32_t mode = (int32_t)s->state, type = (int32_t)s->type;
+    memcpy(out, &mode, sizeof mode);
+    out += sizeof mode;
+    memcpy(out, &type, sizeof type);
+    out += sizeof type;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) {
+        memcpy(out, (const char *)&s->m + model_fields[i].offset, model_fields[i].size);
+        out += model_fields[i].size;
+    }
+}
+
+static void deserialize(const unsigned char *in, SavedState *s) {
+    memset(s, 0, sizeof *s);
+    in += sizeof SERIAL_MAGIC + GUID_BYTES;
+    int32_t mode, type;
+    memcpy(&mode, in, sizeof mode);
+    in += sizeof mode;
+    memcpy(&type, in, sizeof type);
+    in += sizeof type;
+    s->state = (ModelState)mode;
+    s->type = (fmi2Type)type;
+    for (int i = 0; i < N_MODEL_FIELDS; i++) {
+        memcpy((char *)&s->m + model_fields[i].offset, in, model_fields[i].size);
+        in += model_fields[i].size;
+    }
+}
+
+/* Everything a restored state must satisfy besides the model's own checks,
+ * for an instance of the given type. */
+static const char *saved_state_problem(const SavedState *s, fmi2Type type) {
+    const ModelState known = ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONTINUOUS | ST_STEP_COMPLETE |
+                             ST_STEP_FAILED | ST_TERMINATED | ST_ERROR;
+    const ModelState me_only = ST_EVENT | ST_CONTINUOUS, cs_only = ST_STEP_COMPLETE | ST_STEP_FAILED;
+    if (s->type != fmi2ModelExchange && s->type != fmi2CoSimulation) return "unknown FMU type";
+    if (s->type != type)
+        return s->type == fmi2CoSimulation ? "it was taken from a Co-Simulation instance, this one is Model Exchange"
+                                           : "it was taken from a Model Exchange instance, this one is Co-Simulation";
+    if (s->state == 0 || (s->state & ~known) || (s->state & (s->state - 1))) return "unknown mode";
+    if (s->state & (s->type == fmi2CoSimulation ? me_only : cs_only)) return "mode of the other FMU type";
+    return model_check_restored(&s->m);
+}
+
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     ENTER(c, "fmi2GetFMUstate", ST_ANY)
     NEED(FMUstate, "fmi2GetFMUstate", "FMUstate")
-    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : malloc(sizeof *s);
+    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : calloc(1, sizeof *s);
     if (!s) return refuse(inst, "fmi2GetFMUstate", "out of memory");
-    s->m = inst->m;
+    memcpy(&s->m, &inst->m, sizeof s->m);
     s->state = inst->state;
+    s->type = inst->type;
     *FMUstate = s;
     return fmi2OK;
 }
@@ -434,9 +471,13 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     ENTER(c, "fmi2SetFMUstate", ST_ANY)
     NEED(FMUstate, "fmi2SetFMUstate", "FMUstate")
     const SavedState *s = FMUstate;
-    inst->m = s->m;
+    char msg[256];
+    const char *problem = model_validate(&s->m, msg, sizeof msg);
+    if (!problem) problem = saved_state_problem(s, inst->type);
+    if (problem) return refuse(inst, "fmi2SetFMUstate", "the FMU state is not valid for this instance: %s", problem);
+    memcpy(&inst->m, &s->m, sizeof inst->m);
     inst->state = s->state;
-    exact_setup(&inst->exact, &inst->m);
+    model_workspace_prepare(inst->work, &inst->m);
     return fmi2OK;
 }
 
@@ -451,20 +492,19 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     ENTER(c, "fmi2SerializedFMUstateSize", ST_ANY)
     NEED(FMUstate, "fmi2SerializedFMUstateSize", "FMUstate") NEED(size, "fmi2SerializedFMUstateSize", "size")
-    *size = SERIAL_SIZE;
+    *size = serial_size();
     return fmi2OK;
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
     ENTER(c, "fmi2SerializeFMUstate", ST_ANY)
     NEED(FMUstate, "fmi2SerializeFMUstate", "FMUstate") NEED(serializedState, "fmi2SerializeFMUstate", "serializedState")
-    if (size != SERIAL_SIZE)
-        return refuse(inst, "fmi2SerializeFMUstate", "size %zu is not the serialized size %zu", size, SERIAL_SIZE);
+    const size_t n = serial_size();
+    if (size != n) return refuse(inst, "fmi2SerializeFMUstate", "size %zu is not the serialized size %zu", size, n);
     unsigned char *out = (unsigned char *)serializedState;
-    memcpy(out, SERIAL_MAGIC, sizeof SERIAL_MAGIC);
-    memcpy(out + sizeof SERIAL_MAGIC, FMUstate, sizeof(SavedState));
-    const uint64_t sum = checksum(out + sizeof SERIAL_MAGIC, sizeof(SavedState));
-    memcpy(out + sizeof SERIAL_MAGIC + sizeof(SavedState), &sum, sizeof sum);
+    serialize(FMUstate, out);
+    const uint64_t sum = checksum(out, n - sizeof(uint64_t));
+    memcpy(out + n - sizeof sum, &sum, sizeof sum);
     return fmi2OK;
 }
 
@@ -473,40 +513,26 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
     ENTER(c, "fmi2DeSerializeFMUstate", ST_ANY)
     NEED(serializedState, "fmi2DeSerializeFMUstate", "serializedState") NEED(FMUstate, "fmi2DeSerializeFMUstate", "FMUstate")
     const unsigned char *in = (const unsigned char *)serializedState;
-    if (size != SERIAL_SIZE || memcmp(in, SERIAL_MAGIC, sizeof SERIAL_MAGIC))
-        return refuse(inst, "fmi2DeSerializeFMUstate", "the bytes are not a serialized SpurGearPair state");
+    const size_t n = serial_size();
+    if (size != n || memcmp(in, SERIAL_MAGIC, sizeof SERIAL_MAGIC) ||
+        memcmp(in + sizeof SERIAL_MAGIC, MODEL_GUID, GUID_BYTES))
+        return refuse(inst, "fmi2DeSerializeFMUstate", "the bytes are not a serialized %s state",
+                      MODEL_IDENTIFIER_STRING);
     uint64_t sum;
-    memcpy(&sum, in + sizeof SERIAL_MAGIC + sizeof(SavedState), sizeof sum);
-    if (sum != checksum(in + sizeof SERIAL_MAGIC, sizeof(SavedState)))
+    memcpy(&sum, in + n - sizeof sum, sizeof sum);
+    if (sum != checksum(in, n - sizeof sum))
         return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is corrupted (checksum mismatch)");
     SavedState candidate;
-    memcpy(&candidate, in + sizeof SERIAL_MAGIC, sizeof candidate);
+    deserialize(in, &candidate);
     char msg[256];
     const char *problem = model_validate(&candidate.m, msg, sizeof msg);
-    if (!problem) problem = saved_state_problem(&candidate);
+    if (!problem) problem = saved_state_problem(&candidate, inst->type);
     if (problem) return refuse(inst, "fmi2DeSerializeFMUstate", "the serialized state is invalid: %s", problem);
-    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : malloc(sizeof *s);
+    SavedState *s = *FMUstate ? (SavedState *)*FMUstate : calloc(1, sizeof *s);
     if (!s) return refuse(inst, "fmi2DeSerializeFMUstate", "out of memory");
-    *s = candidate;
+    memcpy(s, &candidate, sizeof *s);
     *FMUstate = s;
     return fmi2OK;
-}
-
-/* Partial derivative of a Real unknown with respect to the state X or V. */
-static int partial(const ModelData *m, fmi2ValueReference unknown, fmi2ValueReference known, double *out) {
-    double J[2][2];
-    model_jacobian(m, m->contact, m->phase, J);
-    const int col = known == vr_X ? 0 : (known == vr_V ? 1 : -1);
-    if (col < 0) return 0;
-    const double in_contact = m->contact != 0 ? 1.0 : 0.0;
-    switch (unknown) {
-    case vr_der_X: *out = J[0][col]; return 1;
-    case vr_der_V: *out = J[1][col]; return 1;
-    case vr_f: *out = col == 0 ? in_contact : 0.0; return 1;
-    case vr_Fmesh: *out = col == 0 ? in_contact * model_stiffness(m) : 0.0; return 1;
-    case vr_k: *out = 0.0; return 1;
-    default: return 0;
-    }
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
@@ -524,10 +550,9 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
         double sum = 0.0;
         for (size_t j = 0; j < nKnown; j++) {
             double d;
-            if (!partial(&inst->m, vUnknown_ref[i], vKnown_ref[j], &d))
-                return refuse(inst, "fmi2GetDirectionalDerivative",
-                              "d(%s)/d(%s) is not available: unknowns are der(X), der(V), k, f, Fmesh; knowns X, V",
-                              variable_name(vUnknown_ref[i]), variable_name(vKnown_ref[j]));
+            if (!model_partial_derivative(&inst->m, vUnknown_ref[i], vKnown_ref[j], &d))
+                return refuse(inst, "fmi2GetDirectionalDerivative", "d(%s)/d(%s) is not available: %s",
+                              variable_name(vUnknown_ref[i]), variable_name(vKnown_ref[j]), MODEL_PARTIALS);
             sum += d * dvKnown[j];
         }
         dvUnknown[i] = sum;
@@ -546,17 +571,15 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     ENTER(c, "fmi2NewDiscreteStates", ST_EVENT)
     NEED(info, "fmi2NewDiscreteStates", "fmi2eventInfo")
-    ModelData *m = &inst->m;
-    model_set_time(m, model_time(m));
-    if (model_event_update(m))
-        log_msg(inst, fmi2OK, "logEvents", "event at tau = %.17g: k = %g, contact = %d", model_time(m),
-                model_stiffness(m), m->contact);
+    EventUpdate update = {0, 0, 0.0, ""};
+    model_update_discrete_states(&inst->m, &update);
+    if (update.changed) log_msg(inst, fmi2OK, "logEvents", "%s", update.note);
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
     info->valuesOfContinuousStatesChanged = fmi2False;
-    info->nextEventTimeDefined = fmi2True;
-    info->nextEventTime = (double)m->period_index * model_period(m) + model_next_switch(m, m->offset);
+    info->nextEventTimeDefined = update.next_event_defined ? fmi2True : fmi2False;
+    info->nextEventTime = update.next_event_time;
     return fmi2OK;
 }
 
@@ -579,28 +602,39 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
     ENTER(c, "fmi2SetTime", ST_INSTANTIATED | ST_EVENT | ST_CONTINUOUS)
+    ONLY_FOR(fmi2ModelExchange, "fmi2SetTime")
     if (!isfinite(time)) return refuse(inst, "fmi2SetTime", "time = %g is not a finite number", time);
+    char msg[256];
+    if (model_check_time(&inst->m, time, msg, sizeof msg)) return refuse(inst, "fmi2SetTime", "%s", msg);
     model_set_time(&inst->m, time);
     return fmi2OK;
 }
 
+#define NEED_N_STATES(fn, nx)                                                                       \
+    if ((nx) != N_STATES) return refuse(inst, fn, "nx = %zu, the model has %d states", (size_t)(nx), N_STATES);
+
 fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
     ENTER(c, "fmi2SetContinuousStates", ST_EVENT | ST_CONTINUOUS)
+    ONLY_FOR(fmi2ModelExchange, "fmi2SetContinuousStates")
     NEED(x, "fmi2SetContinuousStates", "x")
-    if (nx != N_STATES) return refuse(inst, "fmi2SetContinuousStates", "nx = %zu, the model has %d states", nx, N_STATES);
-    if (!isfinite(x[0]) || !isfinite(x[1]))
-        return refuse(inst, "fmi2SetContinuousStates", "states (%g, %g) are not finite numbers", x[0], x[1]);
-    inst->m.X = x[0];
-    inst->m.V = x[1];
+    NEED_N_STATES("fmi2SetContinuousStates", nx)
+    for (size_t i = 0; i < nx; i++)
+        if (!isfinite(x[i]))
+            return refuse(inst, "fmi2SetContinuousStates", "state %zu = %g is not a finite number", i, x[i]);
+    char msg[256];
+    if (model_check_states(x, msg, sizeof msg)) return refuse(inst, "fmi2SetContinuousStates", "%s", msg);
+    model_set_states(&inst->m, x);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real derivatives[], size_t nx) {
     ENTER(c, "fmi2GetDerivatives", ST_AFTER_INIT | ST_ERROR)
     NEED(derivatives, "fmi2GetDerivatives", "derivatives")
-    if (nx != N_STATES) return refuse(inst, "fmi2GetDerivatives", "nx = %zu, the model has %d states", nx, N_STATES);
-    model_derivatives(&inst->m, inst->m.offset, inst->m.X, inst->m.V, inst->m.contact, inst->m.phase,
-                      &derivatives[0], &derivatives[1]);
+    NEED_N_STATES("fmi2GetDerivatives", nx)
+    model_get_derivatives(&inst->m, derivatives);
+    for (size_t i = 0; i < nx; i++)
+        if (!isfinite(derivatives[i]))
+            return refuse(inst, "fmi2GetDerivatives", "derivative %zu = %g is not finite", i, derivatives[i]);
     return fmi2OK;
 }
 
@@ -610,25 +644,23 @@ fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real eventIndicators[], s
     if (ni != N_EVENT_INDICATORS)
         return refuse(inst, "fmi2GetEventIndicators", "ni = %zu, the model has %d event indicators", ni,
                       N_EVENT_INDICATORS);
-    model_event_indicators(&inst->m, eventIndicators);
+    model_get_event_indicators(&inst->m, eventIndicators);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
     ENTER(c, "fmi2GetContinuousStates", ST_INIT | ST_AFTER_INIT | ST_ERROR)
     NEED(x, "fmi2GetContinuousStates", "x")
-    if (nx != N_STATES) return refuse(inst, "fmi2GetContinuousStates", "nx = %zu, the model has %d states", nx, N_STATES);
-    x[0] = inst->m.X;
-    x[1] = inst->m.V;
+    NEED_N_STATES("fmi2GetContinuousStates", nx)
+    model_get_states(&inst->m, x);
     return fmi2OK;
 }
 
 fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal[], size_t nx) {
     ENTER(c, "fmi2GetNominalsOfContinuousStates", ST_ANY)
     NEED(x_nominal, "fmi2GetNominalsOfContinuousStates", "x_nominal")
-    if (nx != N_STATES)
-        return refuse(inst, "fmi2GetNominalsOfContinuousStates", "nx = %zu, the model has %d states", nx, N_STATES);
-    x_nominal[0] = x_nominal[1] = 1.0;
+    NEED_N_STATES("fmi2GetNominalsOfContinuousStates", nx)
+    for (size_t i = 0; i < nx; i++) x_nominal[i] = 1.0;
     return fmi2OK;
 }
 
@@ -637,8 +669,23 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x_nominal
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
     ENTER(c, "fmi2SetRealInputDerivatives", ST_ANY)
+#ifdef MODEL_HAS_INPUT_DERIVATIVES
+    if (nvr == 0) return fmi2OK;
+    NEED(vr, "fmi2SetRealInputDerivatives", "vr")
+    NEED(order, "fmi2SetRealInputDerivatives", "order") NEED(value, "fmi2SetRealInputDerivatives", "value")
+    /* applied to a copy, committed only if every element is accepted */
+    ModelData trial;
+    memcpy(&trial, &inst->m, sizeof trial);
+    char msg[256];
+    for (size_t i = 0; i < nvr; i++)
+        if (model_set_input_derivative(&trial, vr[i], order[i], value[i], msg, sizeof msg))
+            return refuse(inst, "fmi2SetRealInputDerivatives", "%s", msg);
+    memcpy(&inst->m, &trial, sizeof trial);
+    return fmi2OK;
+#else
     (void)vr, (void)order, (void)value;
     return nvr == 0 ? fmi2OK : refuse(inst, "fmi2SetRealInputDerivatives", "the model has no inputs");
+#endif
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -650,39 +697,54 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    ENTER(c, "fmi2DoStep", ST_STEP_COMPLETE)
+    ENTER(c, "fmi2DoStep", ST_ANY)
+    ONLY_FOR(fmi2CoSimulation, "fmi2DoStep")
+    if (inst->state != ST_STEP_COMPLETE)
+        return refuse(inst, "fmi2DoStep", "not allowed in state %s", state_name(inst->state));
     (void)noSetFMUStatePriorToCurrentPoint;
-    ModelData *m = &inst->m;
-    const double T = model_period(m);
     if (!(communicationStepSize >= 0.0) || !isfinite(communicationStepSize))
         return refuse(inst, "fmi2DoStep", "communicationStepSize = %g is outside the allowed range: >= 0",
                       communicationStepSize);
-    const double now = model_time(m);
-    if (!isfinite(currentCommunicationPoint) ||
-        fabs(currentCommunicationPoint - now) > 1e-9 * fmax(1.0, fabs(now)))
+    const double now = model_get_time(&inst->m);
+    if (!isfinite(currentCommunicationPoint) || fabs(currentCommunicationPoint - now) > 1e-9 * fmax(1.0, fabs(now)))
         return refuse(inst, "fmi2DoStep", "currentCommunicationPoint = %.17g differs from the FMU's time %.17g",
                       currentCommunicationPoint, now);
-    /* the target is taken relative to the FMU's own time, so whole periods
-     * land exactly on period boundaries */
-    const double ahead = m->offset + communicationStepSize;
-    double whole = floor(ahead / T), offset_end = ahead - whole * T;
-    const double slack = 16.0 * DBL_EPSILON * fmax(ahead, T);
-    if (offset_end >= T - slack) {
-        whole += 1.0;
-        offset_end = 0.0;
-    } else if (offset_end < slack) {
-        offset_end = 0.0;
-    }
-    const int64_t n_end = m->period_index + (int64_t)whole;
-    model_reset_step_diagnostics(m);
-    char msg[300];
-    const int failed = m->solver == SOLVER_EXACT ? exact_advance(&inst->exact, m, n_end, offset_end, msg, sizeof msg)
-                                                 : cvode_advance(inst->cvode, m, n_end, offset_end, msg, sizeof msg);
-    if (failed) {
+    char msg[400];
+    ModelData before;
+    memcpy(&before, &inst->m, sizeof before);
+    if (model_do_step(&inst->m, inst->work, communicationStepSize, msg, sizeof msg)) {
+        /* a refused step size leaves the instance as it was; a failed integration is an error */
+        if (model_get_time(&inst->m) == now && !memcmp(&before, &inst->m, sizeof before))
+            return refuse(inst, "fmi2DoStep", "%s", msg);
         inst->state = ST_ERROR;
         return refuse(inst, "fmi2DoStep", "%s", msg);
     }
+    double x[N_STATES];
+    model_get_states(&inst->m, x);
+    for (int i = 0; i < N_STATES; i++)
+        if (!isfinite(x[i])) {
+            inst->state = ST_ERROR;
+            return refuse(inst, "fmi2DoStep", "the step ended in a non-finite state (state %d = %g)", i, x[i]);
+        }
     return fmi2OK;
+}
+
+/* ------------------------------------- a model's optional entry points */
+
+fmi2Status fmu_check_step_allowed(fmi2Component c, const char *fn) {
+    ENTER(c, fn, ST_ANY)
+    ONLY_FOR(fmi2CoSimulation, fn)
+    if (inst->state != ST_STEP_COMPLETE) return refuse(inst, fn, "not allowed in state %s", state_name(inst->state));
+    return fmi2OK;
+}
+
+fmi2Status fmu_refuse(fmi2Component c, const char *fn, const char *fmt, ...) {
+    char buf[400];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    return c ? refuse((Instance *)c, fn, "%s", buf) : fmi2Error;
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
@@ -700,7 +762,7 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
     ENTER(c, "fmi2GetRealStatus", ST_AFTER_INIT | ST_ERROR)
     NEED(value, "fmi2GetRealStatus", "value")
     if (s != fmi2LastSuccessfulTime) return refuse(inst, "fmi2GetRealStatus", "only fmi2LastSuccessfulTime is provided");
-    *value = model_time(&inst->m);
+    *value = model_get_time(&inst->m);
     return fmi2OK;
 }
 

@@ -4,7 +4,7 @@
 #ifndef SPURGEAR_EXACT_H
 #define SPURGEAR_EXACT_H
 
-#include "model.h"
+#include "gear_model.h"
 
 typedef struct {
     double kappa;     /* stiffness acting in the region (0 when separated) */
