@@ -14,9 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .classify import Classification, classify
+from .classify import UNBOUNDED, Classification, classify, unbounded
 from .impact import impact_type
-from .orbit import Orbit, integrate_orbit
+from .orbit import Orbit, escaped, integrate_orbit
+from .session import UnboundedResponse
 from .system import GearSystem
 
 #: Size of the initial-condition perturbation used to probe sensitivity.
@@ -37,7 +38,7 @@ class PointRecord:
     k01 : float or None
         0-1 test statistic, when it was computed.
     impact : str
-        Impact type (:mod:`pysim.impact`).
+        Impact type (:mod:`pysim.impact`), or ``"unbounded"`` for a run that left the state range.
     x_min, x_max : float
         Extremes of X over the sampled window.
     sensitive : bool or None
@@ -68,7 +69,7 @@ class PointResult:
     orbit : Orbit
     motion : Classification
     impact : str
-        Impact type of the sampled window (see :mod:`pysim.impact`).
+        Impact type of the sampled window (see :mod:`pysim.impact`), or ``"unbounded"``.
     sensitive : bool or None
         True when a perturbed run ended on a different attractor, None when not probed.
     probe_label : str or None
@@ -105,6 +106,8 @@ def same_attractor(a: Orbit, b: Orbit, motion_a: Classification, motion_b: Class
     """
     if motion_a.label != motion_b.label:
         return False
+    if motion_a.label == UNBOUNDED:
+        return True
     pa, pb = a.poincare, b.poincare
     size = max(np.ptp(pa[:, 0]), np.ptp(pb[:, 0]), a.x_max - a.x_min, 1e-3)
     if motion_a.period:
@@ -130,11 +133,15 @@ def analyse_point(system: GearSystem, x0: float = 0.0, v0: float = 0.0, probe: b
         Seed of the 0-1 test.
     """
     def run(x_start: float) -> tuple[Orbit, Classification]:
-        o = integrate_orbit(system, x_start, v0)
+        try:
+            o = integrate_orbit(system, x_start, v0)
+        except UnboundedResponse as exc:
+            return escaped(system.params, x_start, v0), unbounded(str(exc))
         return o, classify(o.poincare, o.lle, seed=seed, scale=o.x_max - o.x_min)
 
     result, motion = run(x0)
-    point = PointResult(result, motion, impact_type(result.x_min, result.x_max))
+    impact = UNBOUNDED if motion.label == UNBOUNDED else impact_type(result.x_min, result.x_max)
+    point = PointResult(result, motion, impact)
     if probe:
         other, other_motion = run(x0 + PROBE_PERTURBATION)
         point.sensitive = not same_attractor(result, other, motion, other_motion)

@@ -36,7 +36,7 @@ from .sweep import START_MODES, sweep_values
 from .system import GearSystem
 
 #: Motion categories of the ``motion`` variable, by code (a period is in ``period``).
-MOTION_TYPES = ("periodic", "quasi-periodic", "chaos", "unresolved")
+MOTION_TYPES = ("periodic", "quasi-periodic", "chaos", "unresolved", "unbounded")
 #: Seconds between syncs of the chart file while cells arrive.
 SYNC_SECONDS = 2.0
 

@@ -46,7 +46,7 @@ SEED_CUTS = (
 
 
 def motion_labels(ds: xr.Dataset) -> np.ndarray:
-    """Per cell ``'P<n>'``, ``'chaos'``, ``'quasi-periodic'``, ``'unresolved'`` or ``''`` (not computed)."""
+    """Per cell ``'P<n>'``, ``'chaos'``, ``'quasi-periodic'``, ``'unresolved'``, ``'unbounded'`` or ``''`` (not computed)."""
     motion, period = ds["motion"].values, ds["period"].values
     out = np.full(motion.shape, "", dtype="<U16")
     done = np.isfinite(motion)
@@ -104,11 +104,11 @@ def _distinct_colours(names: list[str]) -> list[str]:
 
 
 def motion_map(ds: xr.Dataset, path: Path, title: str = "motion type") -> Path:
-    """One colour per period (up to 40 periods without a shared colour), chaos, quasi-periodic and unresolved."""
+    """One colour per period (up to 40 periods without a shared colour), chaos, quasi-periodic, unresolved, unbounded."""
     labels = motion_labels(ds)
     present = set(labels.ravel()) - {""}
     periods = sorted((p for p in present if p.startswith("P")), key=lambda p: int(p[1:]))
-    names = periods + [m for m in ("quasi-periodic", "chaos", "unresolved") if m in present]
+    names = periods + [m for m in ("quasi-periodic", "chaos", "unresolved", "unbounded") if m in present]
     colours = _distinct_colours(names)
     counts = [f"{n} ({int((labels == n).sum())})" for n in names]
     return _category_map(ds, labels, names, colours, counts, path, title)

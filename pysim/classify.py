@@ -17,6 +17,9 @@ A label is only given when the evidence supports it; everything else is
     No period, ``LLE > lle_tol`` and 0-1 test ``K > k_chaos`` (0.8).
 ``'quasi-periodic'``
     No period, ``|LLE| <= lle_tol`` and ``K < k_regular`` (0.2).
+``'unbounded'``
+    Not a verdict on Poincaré points: the run itself left the FMU's state range
+    (:func:`unbounded`); see :mod:`pysim.analysis`.
 
 Aperiodic labels additionally require a stationary window: the centroids and
 RMS sizes of the two halves may differ by at most ``drift_tol`` (10 %) of the
@@ -48,6 +51,9 @@ SCALE_FLOOR = 1e-3
 #: Fewest points the 0-1 test accepts: its correlation uses N // 10 lags.
 MIN_01_POINTS = 30
 
+#: Label of a run whose response grew out of the FMU's state range (no attractor to classify).
+UNBOUNDED = "unbounded"
+
 
 @dataclass(frozen=True)
 class Classification:
@@ -56,8 +62,8 @@ class Classification:
     Attributes
     ----------
     label : str
-        ``'P1'``, ``'P2'``, ..., ``'quasi-periodic'``, ``'chaos'`` or
-        ``'unresolved'``.
+        ``'P1'``, ``'P2'``, ..., ``'quasi-periodic'``, ``'chaos'``,
+        ``'unresolved'`` or ``'unbounded'``.
     period : int or None
         Detected period (in excitation periods), when both halves agree.
     lle : float or None
@@ -209,6 +215,11 @@ def _halves(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     half = len(pts) // 2
     tail = pts[len(pts) - 2 * half:]
     return tail[:half], tail[half:]
+
+
+def unbounded(reason: str) -> Classification:
+    """The label of a run that left the FMU's state range, with the FMU's account of where."""
+    return Classification(UNBOUNDED, None, None, None, reason)
 
 
 def _unresolved(reason: str, lle: float | None, k01: float | None = None, period: int | None = None) -> Classification:

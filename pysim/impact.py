@@ -9,18 +9,20 @@ over half the backlash:
 
 The seed's three types assume drive-side contact is reached (``max X >= 1``);
 an orbit that never reaches it is reported as ``"no-contact"`` rather than
-forced into a type.
+forced into a type, and a run whose response grows without bound (it leaves
+the FMU's state range, :mod:`pysim.analysis`) as ``"unbounded"``.
 """
 
 from __future__ import annotations
 
-IMPACT_TYPES = ("I", "II", "III", "no-contact")
+IMPACT_TYPES = ("I", "II", "III", "no-contact", "unbounded")
 
 IMPACT_NAMES = {
     "I": "no impact",
     "II": "single-sided impact",
     "III": "double-sided impact",
     "no-contact": "never in drive-side contact",
+    "unbounded": "response grew out of the FMU's state range (no steady window)",
 }
 
 

@@ -89,8 +89,23 @@ class Orbit:
 
     @property
     def final_state(self) -> tuple[float, float]:
-        """``(X, V)`` at the end of the run, for continuation."""
+        """``(X, V)`` at the end of the run, for continuation.
+
+        A run that escaped (no Poincaré points, see :func:`escaped`) has no end state:
+        continuation goes on from the state this run started from.
+        """
+        if not len(self.poincare):
+            return float(self.x0), float(self.v0)
         return float(self.poincare[-1, 0]), float(self.poincare[-1, 1])
+
+
+def escaped(params: GearParams, x0: float, v0: float) -> Orbit:
+    """The orbit record of a run whose response left the FMU's state range.
+
+    No Poincaré points and no LLE; the extremes are infinite, which is what the
+    response does.
+    """
+    return Orbit(params, x0, v0, np.empty((0, 2)), -np.inf, np.inf, None, None, None)
 
 
 def integrate_orbit(system: GearSystem, x0: float = 0.0, v0: float = 0.0) -> Orbit:

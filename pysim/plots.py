@@ -22,8 +22,9 @@ FORMATS = ("png", "pdf")
 LABEL_COLOURS = {
     "P1": "#1f77b4", "P2": "#2ca02c", "P3": "#d62728", "P4": "#9467bd", "P5": "#8c564b", "P6": "#e377c2",
     "P8": "#17becf", "chaos": "#000000", "quasi-periodic": "#ff7f0e", "unresolved": "#7f7f7f",
+    "unbounded": "#ff00ff",
 }
-IMPACT_COLOURS = {"III": "#000000", "II": "#9a9a9a", "I": "#ffffff", "no-contact": "#f0c000"}
+IMPACT_COLOURS = {"III": "#000000", "II": "#9a9a9a", "I": "#ffffff", "no-contact": "#f0c000", "unbounded": "#ff00ff"}
 SYMBOL = {"Omega": r"$\Omega_h$", "zeta": r"$\zeta$", "Fm": r"$\bar F_m$", "Fah": r"$F_{ah}$", "a": "$a$",
           "b": "$b$", "eps": r"$\varepsilon$", "phi": r"$\phi_h$ (rad)"}
 

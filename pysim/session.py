@@ -68,6 +68,18 @@ class FmuError(RuntimeError):
     """The FMU refused a call; the message is the FMU's own explanation."""
 
 
+class UnboundedResponse(FmuError):
+    """The response left the FMU's state range |X|, |V| <= 1e6 during a step.
+
+    A property of the parameter point, not a failure: inside a parametric-resonance
+    tongue of the large-amplitude (linear) equation the response can grow without bound.
+    """
+
+
+#: How the FMU words a step whose state left its allowed range (fmu_build/SpurGearPair/INTERFACE.md).
+UNBOUNDED_MESSAGE = "the state left the allowed range"
+
+
 @dataclass(frozen=True)
 class SolverSettings:
     """Co-Simulation integrator choice.
@@ -191,7 +203,9 @@ class FmuSession:
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str) -> FmuError:
-        return FmuError(f"{what}: {self.log.last()}")
+        message = self.log.last()
+        kind = UnboundedResponse if UNBOUNDED_MESSAGE in message else FmuError
+        return kind(f"{what}: {message}")
 
     def start(
         self,

@@ -1,0 +1,67 @@
+"""Responses that grow without bound are a label, not a crash.
+
+Far outside the backlash the dead zone is the identity up to a constant, so the
+large-amplitude motion obeys the damped Hill equation X'' + 2 zeta X' + k(tau) X = ...
+Where that equation is parametrically unstable (a monodromy eigenvalue outside the unit
+circle: Omega about 0.92 to 1.01 at the seed's zeta = 0.02) a run that reaches large
+amplitude grows without bound; the FMU refuses the step where |X| or |V| passes 1e6 and
+pysim labels the point ``unbounded``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from pysim.analysis import analyse_point
+from pysim.chart import MOTION_TYPES, _record
+from pysim.classify import UNBOUNDED
+from pysim.orbit import OrbitSettings
+from pysim.params import GearParams
+from pysim.session import SolverSettings
+from pysim.system import GearSystem
+
+LARGE_START = (50.0, 0.0)
+
+
+def hill_monodromy_radius(params: GearParams) -> float:
+    """Spectral radius of the one-period flow of the large-amplitude (linear) equation."""
+    def flow(k: float, t: float) -> np.ndarray:
+        return expm(np.array([[0.0, 1.0], [-k, -2.0 * params.zeta]]) * t)
+
+    t_double = params.switch_offset
+    monodromy = flow(1.0 - params.b, params.period - t_double) @ flow(1.0 + params.a, t_double)
+    return float(max(abs(np.linalg.eigvals(monodromy))))
+
+
+def system_at(omega: float, solver: str = "exact") -> GearSystem:
+    return GearSystem(GearParams(Omega=omega), solver=SolverSettings(solver=solver),
+                      orbit=OrbitSettings(n_transient=200, n_sample=64))
+
+
+@pytest.mark.parametrize("solver", ["exact", "cvode"])
+def test_a_point_inside_the_resonance_tongue_is_labelled_unbounded(solver):
+    system = system_at(0.97, solver)
+    assert hill_monodromy_radius(system.params) > 1.1
+    point = analyse_point(system, *LARGE_START, probe=True)
+    assert point.label == UNBOUNDED and point.impact == UNBOUNDED
+    assert "left the allowed range" in point.motion.reason
+    assert point.sensitive is False and point.probe_label == UNBOUNDED  # the probe escapes too
+    record = point.record()
+    assert record.x_min == -np.inf and record.x_max == np.inf and record.lle is None
+    assert point.orbit.final_state == LARGE_START  # continuation goes on from where the run started
+
+
+def test_the_same_start_outside_the_tongue_stays_bounded():
+    system = system_at(0.8)
+    assert hill_monodromy_radius(system.params) < 0.95
+    point = analyse_point(system, *LARGE_START)
+    assert point.label != UNBOUNDED
+    assert np.isfinite(point.orbit.x_max) and point.orbit.x_max < 50.0
+
+
+def test_a_chart_cell_records_an_unbounded_point():
+    point = analyse_point(system_at(0.97), *LARGE_START)
+    cell = _record(point, *point.orbit.final_state)
+    assert MOTION_TYPES[cell.motion] == UNBOUNDED and np.isnan(cell.lle)
