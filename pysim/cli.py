@@ -456,6 +456,11 @@ def build_parser() -> argparse.ArgumentParser:
     from .chart_cli import add_parsers as add_chart_parser  # chart
 
     add_chart_parser(sub)
+    from .drivetrain.cli import add_arguments as add_drivetrain_arguments, run as run_drivetrain
+
+    p = add_drivetrain_arguments(sub.add_parser(
+        "drivetrain", help="motor, torsional gear pair and shaft-and-load FMUs on a third-party co-simulation engine"))
+    p.set_defaults(func=run_drivetrain)
     return parser
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from pysim.drivetrain import cases
-from pysim.drivetrain.__main__ import main
+from pysim.drivetrain.cli import main
 from pysim.drivetrain.drivetrain import SIGNALS, drivetrain_system
 from pysim.drivetrain.extrapolating import run_extrapolating
 from pysim.drivetrain.runner import run_case
@@ -102,3 +102,12 @@ def test_drivetrain_ssd_validates_and_connects_torque_to_speed(case, tmp_path):
     links = {(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections}
     assert links == {("motor", "tau", "gear", "tau1"), ("gear", "w1", "motor", "w"),
                      ("shaft", "tau", "gear", "tau2"), ("gear", "w2", "shaft", "w")}
+
+
+def test_the_main_cli_runs_the_drivetrain_command_and_refuses_bad_options_in_one_line(tmp_path, capsys):
+    from pysim.cli import main as pysim_main
+
+    assert pysim_main(["drivetrain", "--out", "/dev/null/x"]) == 2
+    assert pysim_main(["drivetrain", "--stop", "0.001"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "--out /dev/null/x" in err[0] and "--stop 0.001" in err[1]
