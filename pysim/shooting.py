@@ -33,7 +33,7 @@ import numpy as np
 
 from .impact import impact_type
 from .params import GearParams
-from .session import FmuSession, SolverSettings
+from .session import FmuError, FmuSession, SolverSettings
 
 if TYPE_CHECKING:
     from .system import GearSystem
@@ -357,7 +357,13 @@ def refine_orbit(system: GearSystem, guess, period: int, *, tol: float = DEFAULT
         accepted = False
         for _ in range(30):
             trial_x = x + dx
-            trial = evaluate_map(session, params, solver, trial_x, period, method)
+            try:
+                trial = evaluate_map(session, params, solver, trial_x, period, method)
+            except FmuError:
+                # a full Newton step can leave the FMU's state range (|X|, |V| <= 1e6) or start a
+                # response that escapes it: not a better iterate, so the step is halved
+                dx = 0.5 * dx
+                continue
             trial_residual = float(np.linalg.norm(trial.end - trial_x))
             if trial_residual < residual:
                 accepted = True

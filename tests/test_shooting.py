@@ -104,3 +104,25 @@ def test_refine_refuses_bad_input_and_reports_failure():
         refine_orbit(system, (0.0, 0.0), 1, jacobian="magic")
     with pytest.raises(ShootingError, match="did not converge"):
         refine_orbit(system, (0.0, 0.0), 1, max_iter=1)
+
+
+def test_a_trial_step_the_fmu_refuses_is_halved_not_fatal(monkeypatch):
+    """A full Newton step can leave the FMU's state range (|X|, |V| <= 1e6), as one did from a
+    brute-force guess in the study: the FMU's refusal must shorten the step, not end the study."""
+    import pysim.shooting as shooting
+    from pysim.session import FmuError
+
+    system = GearSystem(LOW_DAMPING)
+    plain = refine_orbit(system, (2.6, -1.0), 1, jacobian="fmu")
+    real, calls = shooting.evaluate_map, []
+
+    def refusing_first_trial(session, params, solver, x, n, method):
+        calls.append(tuple(x))
+        if len(calls) == 2:  # the first trial of the line search
+            raise FmuError("fmi2SetReal: X = -4808291.69 is outside the allowed range: |X| <= 1e6")
+        return real(session, params, solver, x, n, method)
+
+    monkeypatch.setattr(shooting, "evaluate_map", refusing_first_trial)
+    recovered = refine_orbit(system, (2.6, -1.0), 1, jacobian="fmu")
+    assert len(calls) > 3
+    np.testing.assert_allclose(recovered.points[0], plain.points[0], atol=1e-12)
