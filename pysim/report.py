@@ -16,7 +16,8 @@ import numpy as np
 
 from .branchstudy import boundary_cell
 from .branchstudy import report_lines as continuation_lines
-from .seed import STUDY_POINTS, TABLE2, TABLE2_BOUNDARIES, TABLE3, TABLE3_BOUNDARIES, TABLE4, SeedRow
+from .classify import UNBOUNDED
+from .seed import STUDY_POINTS, TABLE2, TABLE2_BOUNDARIES, TABLE2_ZETA, TABLE3, TABLE3_BOUNDARIES, TABLE4, SeedRow
 from .studydata import ImpactSummary, Reading, StudyData, SweepStudy
 from .sweep import SweepRow
 
@@ -198,6 +199,24 @@ def _closest(data: StudyData) -> list[str]:
     return lines
 
 
+def _hill(data: StudyData) -> list[str]:
+    if data.hill_bands is None:
+        return ["Not computed in this run."]
+    lines = ["Far outside the backlash f(X) = X -+ 1, so large amplitudes obey the damped Hill equation "
+             "X'' + 2 zeta X' + k(tau) X = ...; a monodromy eigenvalue outside the unit circle (scipy `expm` of "
+             "the two stiffness pieces, `pysim/hill.py`) means that a run which reaches large amplitude grows without bound, beside the bounded "
+             "attractors the backlash keeps. The FMU refuses a step whose state leaves |X|, |V| <= 1e6 and "
+             "such a point is labelled `unbounded`." if data.hill_bands else
+             "The large-amplitude (Hill) equation is stable over the whole Omega range at Table 2's zeta."]
+    for band in data.hill_bands:
+        lines.append(f"- zeta = {TABLE2_ZETA:g}: unstable for {band.lo:.4f} <= Omega <= {band.hi:.4f} "
+                     f"(largest monodromy radius {band.largest_radius:.4f}).")
+    n = sum(1 for sweep in (data.omega, data.zeta) for r in sweep.rows if r.label == UNBOUNDED)
+    lines.append(f"- Sweep points of this study labelled `unbounded`: {n} (runs from rest with "
+                 f"{data.config.orbit.n_transient} transient periods; longer runs inside the band can escape).")
+    return lines
+
+
 def _summary(data: StudyData) -> list[str]:
     out = []
     for name, seed_rows, sweep in (("Table 2", TABLE2, data.omega), ("Table 3", TABLE3, data.zeta)):
@@ -266,6 +285,10 @@ def build_report(data: StudyData) -> str:
         "## Table 4: impact states (Omega = 0.7, zeta = 0.02)",
         "",
         *_impact(data.impact),
+        "",
+        "## Large amplitudes: where the literal model has no bound (not in the seed)",
+        "",
+        *_hill(data),
         "",
         "## Continuation: the bifurcation at each computed boundary, the orbits at the study points",
         "",

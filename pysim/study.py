@@ -19,6 +19,7 @@ import numpy as np
 from . import plots
 from .analysis import analyse_point
 from .branchstudy import study_continuation
+from .hill import unstable_bands
 from .impactmap import ImpactMap, impact_map
 from .orbit import Orbit, OrbitSettings, integrate_orbit
 from .parallel import default_jobs, imap_points
@@ -38,6 +39,8 @@ PANEL_DENSE_PER_PERIOD = 64
 PANEL_PERIODS = 120
 #: Largest impact grid side of the closest reading's rerun (a cost bound).
 CLOSEST_IMPACT_CELLS = 40
+#: Omega grid of the large-amplitude stability scan (2001 points over the seed's range).
+HILL_OMEGA_STEP = 0.0005
 
 
 def grid(lo: float, hi: float, step: float) -> np.ndarray:
@@ -247,6 +250,8 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
                          [(cfg.system(GearParams(zeta=TABLE2_ZETA)), omega),
                           (cfg.system(GearParams(Omega=TABLE3_OMEGA)), zeta)],
                          [(cfg.system(SEED_SYSTEM.params), p, v) for p, v, _, _ in STUDY_POINTS], jobs)
+    hill_bands = timed("large-amplitude stability (Hill equation)", False, unstable_bands,
+                       GearParams(zeta=TABLE2_ZETA), "Omega", grid(*OMEGA_RANGE, HILL_OMEGA_STEP))
     alt = timed("alternative readings", False, _reading_sweeps, cfg, jobs)
     closest = timed("closest reading at full resolution", False, _closest_reading, cfg, alt, out, jobs)
 
@@ -269,7 +274,8 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
     data = StudyData(config=cfg, quick=quick, jobs=jobs, omega=omega, zeta=zeta,
                      impact=_impact_summary(imap, cfg.impact_shape), points=[p for p, _ in points], readings=alt,
                      closest=closest, seed_tables={"table2": list(TABLE2), "table3": list(TABLE3)},
-                     timings=timings, wall_time=time.perf_counter() - t_start, continuation=continuation)
+                     timings=timings, wall_time=time.perf_counter() - t_start, continuation=continuation,
+                     hill_bands=hill_bands)
     data.to_json(out / "study.json")
     write_report(data, out / "REPORT.md")
     print(f"wrote {out / 'REPORT.md'}; total wall time {data.wall_time:.1f} s")

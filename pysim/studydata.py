@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .analysis import PointRecord
 from .branchstudy import ContinuationStudy
+from .hill import UnstableBand
 from .impactmap import IMPACT_ORBIT, Attractor
 from .orbit import OrbitSettings
 from .params import GearParams
@@ -170,6 +171,8 @@ class StudyData:
     timings: list[Phase]
     wall_time: float
     continuation: ContinuationStudy | None = None
+    #: Omega bands (Table 2's zeta) where the large-amplitude motion is parametrically unstable.
+    hill_bands: list[UnstableBand] | None = None
 
     @property
     def study_time(self) -> float:

@@ -108,3 +108,17 @@ def test_reading_back_refuses_a_flag_spelled_as_text():
         from_data(PointRecord, {**record, "sensitive": "False"})
     with pytest.raises(TypeError, match="period"):
         from_data(PointRecord, {**record, "period": 1.5})
+
+
+def test_the_large_amplitude_section_follows_the_bands_and_the_unbounded_labels(tmp_path):
+    from dataclasses import replace
+
+    from pysim.hill import UnstableBand
+
+    data = replace(_data(lambda v: "unbounded" if 0.95 <= v <= 0.97 else "P2", lambda z: "P2",
+                         {"III": 45.0, "II": 55.0, "I": 0.0, "no-contact": 0.0}),
+                   hill_bands=[UnstableBand("Omega", 0.9215, 1.0095, 1.2113)])
+    text = build_report(data)
+    assert "unstable for 0.9215 <= Omega <= 1.0095 (largest monodromy radius 1.2113)" in text
+    assert "labelled `unbounded`: 3 " in text
+    assert StudyData.from_json(data.to_json(tmp_path / "study.json")) == data

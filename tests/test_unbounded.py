@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.linalg import expm
 
 from pysim.analysis import analyse_point
 from pysim.chart import MOTION_TYPES, _record
+from pysim.hill import spectral_radius as hill_monodromy_radius
 from pysim.classify import UNBOUNDED
 from pysim.orbit import OrbitSettings
 from pysim.params import GearParams
@@ -23,16 +23,6 @@ from pysim.session import SolverSettings
 from pysim.system import GearSystem
 
 LARGE_START = (50.0, 0.0)
-
-
-def hill_monodromy_radius(params: GearParams) -> float:
-    """Spectral radius of the one-period flow of the large-amplitude (linear) equation."""
-    def flow(k: float, t: float) -> np.ndarray:
-        return expm(np.array([[0.0, 1.0], [-k, -2.0 * params.zeta]]) * t)
-
-    t_double = params.switch_offset
-    monodromy = flow(1.0 - params.b, params.period - t_double) @ flow(1.0 + params.a, t_double)
-    return float(max(abs(np.linalg.eigvals(monodromy))))
 
 
 def system_at(omega: float, solver: str = "exact") -> GearSystem:
