@@ -20,6 +20,7 @@ from fmpy.fmi1 import FMICallException
 from scipy.linalg import expm
 
 from conftest import SOLVER_CVODE, SOLVER_EXACT
+from pysim.hill import spectral_radius
 from pysim.params import GearParams
 
 
@@ -293,23 +294,10 @@ def test_a_refused_set_integer_leaves_the_instance_unchanged(slaves):
 # ----------------------------- an unbounded response is refused where it leaves the range
 
 
-def _large_amplitude_monodromy_radius(params: GearParams) -> float:
-    """Spectral radius of the one-period flow of X'' + 2 zeta X' + k(tau) X = 0: far
-    outside the backlash the dead zone is the identity up to a constant, so a radius
-    above 1 means the response grows without bound (parametric resonance)."""
-    def flow(k, t):
-        return expm(np.array([[0.0, 1.0], [-k, -2.0 * params.zeta]]) * t)
-
-    t_double = params.switch_offset
-    t_single = params.period - t_double
-    monodromy = flow(1.0 - params.b, t_single) @ flow(1.0 + params.a, t_double)
-    return float(max(abs(np.linalg.eigvals(monodromy))))
-
-
 @pytest.mark.parametrize("solver", [SOLVER_EXACT, SOLVER_CVODE])
 def test_a_parametrically_resonant_response_is_refused_when_it_leaves_the_range(slaves, solver):
     params = GearParams(a=-0.9405)  # the fuzzer's seed 18691: X reached 1e154 before the step was refused
-    assert _large_amplitude_monodromy_radius(params) > 1.05
+    assert spectral_radius(params) > 1.05  # large amplitudes grow: pysim.hill's expm monodromy
     s = slaves("CS").initialize(params, 0.0, 0.0, solver=solver)
     errors = _refused(s, s.fmu.doStep, 0.0, 1000 * s.period, text="left the allowed range |X|, |V| <= 1e+06")
     assert "unbounded" in errors
