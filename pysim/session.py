@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import atexit
 import ctypes
+import itertools
 import os
 import shutil
+import weakref
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -107,27 +109,58 @@ class SolverSettings:
                 raise ValueError(f"{name} = {value!r} is outside the allowed range: {name} > 0")
 
 
+# fmpy's native logger proxy (it formats the FMU's printf-style message, which ctypes cannot) keeps ONE
+# process-wide target: whoever called addLoggerProxy last, e.g. a simulate_fmu run whose callback is
+# garbage-collected once it returns. A message through a dangling target crashes the process, and one
+# through another live target goes to the wrong log. So every FmuLog shares one router that lives as long
+# as the process and dispatches on the componentEnvironment, and claim_logger_proxy() points the proxy back
+# at it before pysim drives an instance.
+_LOGS: dict[int, "weakref.ref[FmuLog]"] = {}
+_LOG_KEYS = itertools.count(1)
+
+
+def _route(env, instance_name, status, category, message) -> None:
+    ref = _LOGS.get(env or 0)
+    log = ref() if ref is not None else None
+    if log is not None:
+        log._log(status, category, message)
+
+
+_ROUTER = fmi2CallbackLoggerTYPE(_route)
+
+
+def claim_logger_proxy() -> None:
+    """Point fmpy's process-wide logger proxy at pysim's router (see :class:`FmuLog`)."""
+    scratch = fmi2CallbackFunctions()
+    scratch.logger = _ROUTER
+    addLoggerProxy(ctypes.byref(scratch))
+
+
 class FmuLog:
     """FMI 2.0 callbacks whose logger keeps every ``(status, category, message)``.
 
     fmpy's native logger proxy formats the FMU's printf-style message before it
-    reaches Python, so ``message`` is the final text. Keep the object alive as
-    long as any instance created with :attr:`callbacks` (ctypes callbacks must
-    outlive their users).
+    reaches Python, so ``message`` is the final text. Messages reach this log
+    through a process-wide router keyed by the callbacks' componentEnvironment,
+    so any number of logs (and fmpy runs with loggers of their own) coexist;
+    call :func:`claim_logger_proxy` after code that registers another logger.
     """
 
     def __init__(self) -> None:
         self.messages: list[tuple[int, str, str]] = []
-        self._logger = fmi2CallbackLoggerTYPE(self._log)
+        self._key = next(_LOG_KEYS)
+        _LOGS[self._key] = weakref.ref(self)
         self._alloc = fmi2CallbackAllocateMemoryTYPE(calloc)
         self._free = fmi2CallbackFreeMemoryTYPE(free)
         self.callbacks = fmi2CallbackFunctions()
-        self.callbacks.logger = self._logger
+        self.callbacks.logger = _ROUTER
         self.callbacks.allocateMemory = self._alloc
         self.callbacks.freeMemory = self._free
+        self.callbacks.componentEnvironment = self._key
         addLoggerProxy(ctypes.byref(self.callbacks))
+        weakref.finalize(self, _LOGS.pop, self._key, None)
 
-    def _log(self, env, instance_name, status, category, message) -> None:
+    def _log(self, status, category, message) -> None:
         self.messages.append((int(status), (category or b"").decode("utf-8", "replace"),
                               (message or b"").decode("utf-8", "replace")))
 
@@ -226,6 +259,7 @@ class FmuSession:
             raise ValueError(f"start() runs the Co-Simulation instance; solver {settings.solver!r} is not one of "
                              f"its integrators ({', '.join(SOLVERS)}); use simulate_me for Model Exchange")
         slave = self.slave
+        claim_logger_proxy()
         self.log.clear()
         try:
             slave.reset()
@@ -327,6 +361,7 @@ class FmuSession:
             self._me_model.instantiate(callbacks=self._callbacks, loggingOn=False)
         else:
             self._me_model.reset()
+        claim_logger_proxy()
         self.log.clear()
         try:
             return fmpy.simulate_fmu(

@@ -23,7 +23,7 @@ import pytest
 from pysim import classify
 from pysim.orbit import OrbitSettings, integrate_orbit
 from pysim.params import contact_region
-from pysim.session import ME_SOLVER, FmuLog, SolverSettings
+from pysim.session import ME_SOLVER, FmuLog, SolverSettings, claim_logger_proxy
 from pysim.system import GearSystem
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -91,6 +91,14 @@ LogCapture = FmuLog
 
 
 # ------------------------------------------------------------------ slave
+
+
+@pytest.fixture(autouse=True)
+def pysim_logger_proxy():
+    """fmpy's logger proxy has one process-wide target, which a test's own fmpy run may leave dangling:
+    every test starts with it pointing at pysim's router (pysim.session.FmuLog)."""
+    claim_logger_proxy()
+    yield
 
 
 class GearSlave:
