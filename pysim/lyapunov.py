@@ -79,7 +79,7 @@ def lle_two_trajectory(
     session.start(params, x0, v0, solver, start_time=0.0)
     x, v = x0, v0
     if n_transient:
-        x, v, *_ = session.step(n_transient * period)
+        x, v, *_ = session.advance_periods(n_transient)
 
     def one_period(n: int, x: float, v: float) -> tuple[float, float]:
         session.start(params, x, v, solver, start_time=n * period)

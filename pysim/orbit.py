@@ -128,7 +128,7 @@ def integrate_orbit(system: GearSystem, x0: float = 0.0, v0: float = 0.0) -> Orb
     period = params.period
     session.start(params, x0, v0, solver)
     if orbit.n_transient:
-        session.step(orbit.n_transient * period)
+        session.advance_periods(orbit.n_transient)
     n_before = session.counters()
     dense = orbit.dense_per_period
     if dense:

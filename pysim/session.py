@@ -78,6 +78,11 @@ class UnboundedResponse(FmuError):
     """
 
 
+#: Longest doStep pysim takes, in excitation periods: inside both integrators' maximum communication step
+#: (fmu_build/SpurGearPair/INTERFACE.md: 1e4 periods with CVODE, 1e5 with the exact solver), so any
+#: transient length works; the default transient (1000 periods) is still one step.
+LONGEST_STEP_PERIODS = 1000
+
 #: How the FMU words a step whose state left its allowed range (fmu_build/SpurGearPair/INTERFACE.md).
 UNBOUNDED_MESSAGE = "the state left the allowed range"
 
@@ -278,6 +283,15 @@ class FmuSession:
     def step(self, h: float) -> tuple[float, ...]:
         """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
         return tuple(self.run_steps(1, h, self._one_step)[0])
+
+    def advance_periods(self, n: int) -> tuple[float, ...]:
+        """Advance ``n`` excitation periods in steps of at most :data:`LONGEST_STEP_PERIODS`; the last step's outputs."""
+        outputs = ()
+        while n > 0:
+            chunk = min(n, LONGEST_STEP_PERIODS)
+            outputs = self.step(chunk * self._period)
+            n -= chunk
+        return outputs
 
     def run_steps(self, n: int, h: float, out: np.ndarray | None = None) -> np.ndarray:
         """Take ``n`` steps of size ``h``; row ``i`` holds :data:`STEP_OUTPUTS` after step ``i``.

@@ -163,3 +163,16 @@ def test_run_steps_refuses_a_non_finite_output_returned_with_status_ok(monkeypat
     monkeypatch.setattr(session, "_batch", None)  # the plain FMI path, one fmi2GetReal per step
     with pytest.raises(FmuError, match="non-finite output with status OK"):
         session.run_steps(2, SHORT.period)
+
+
+def test_a_transient_longer_than_the_fmus_longest_cvode_step_is_taken_in_several():
+    """The CVODE Co-Simulation step is limited to 2e4 time units (2228 periods at Omega = 0.7): a
+    3000-period transient must still run, and land where the exact solver's does (a stable P2)."""
+    from pysim.orbit import OrbitSettings, integrate_orbit
+    from pysim.session import SolverSettings
+    from pysim.system import GearSystem
+
+    settings = OrbitSettings(n_transient=3000, n_sample=4)
+    cvode = integrate_orbit(GearSystem(solver=SolverSettings(solver="cvode"), orbit=settings))
+    exact = integrate_orbit(GearSystem(orbit=settings))
+    np.testing.assert_allclose(cvode.poincare, exact.poincare, atol=1e-6)
