@@ -255,10 +255,6 @@ ENGINES: dict[str, Callable[..., RunResult]] = {
 }
 
 
-#: ctypes callbacks handed to FMUs by :func:`preflight`, kept for the process's lifetime.
-_KEEP_ALIVE: list = []
-
-
 def preflight(package: SspPackage) -> None:
     """Instantiate every component with fmpy and apply its bound parameters through initialization.
 
@@ -267,27 +263,21 @@ def preflight(package: SspPackage) -> None:
     EngineError
         With the FMU's message when it refuses a value or its initialization.
     """
-    import ctypes
-
     from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-    from fmpy.logging import addLoggerProxy
+    from fmpy.fmi2 import FMU2Slave
     from fmpy.ssp.ssd import read_ssd
+
+    from pysim.session import FmuLog
 
     ssd = read_ssd(str(package.archive), validate=True)
     for element in ssd.system.elements:
         path = package.directory / element.source
         md = read_model_description(str(path))
         variables = {v.name: v for v in md.modelVariables}
-        messages: list[str] = []
-        logger = fmi2CallbackLoggerTYPE(lambda env, name, status, cat, msg: messages.append((msg or b"").decode()))
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = logger
-        addLoggerProxy(ctypes.byref(callbacks))
-        _KEEP_ALIVE.append((logger, callbacks))  # fmpy's logger proxy may call them after this function returns
+        log = FmuLog()  # pysim's routed logger: safe beside fmpy's process-wide logger proxy
         fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
                         modelIdentifier=md.coSimulation.modelIdentifier, instanceName=element.name)
-        fmu.instantiate(callbacks=callbacks, loggingOn=True)
+        fmu.instantiate(callbacks=log.callbacks, loggingOn=True)
         try:
             fmu.setupExperiment(startTime=0.0)
             fmu.enterInitializationMode()
@@ -301,7 +291,7 @@ def preflight(package: SspPackage) -> None:
                             fmu.setReal([v.valueReference], [float(p.value)])
             fmu.exitInitializationMode()
         except Exception:
-            detail = messages[-1] if messages else "no message"
+            detail = log.last()
             raise EngineError(f"component {element.name!r} ({Path(element.source).name}) refused its "
                               f"parameters: {detail}") from None
         finally:
