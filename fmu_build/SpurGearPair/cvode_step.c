@@ -125,12 +125,7 @@ int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_
         log_growth += log(norm);
         tx = ux / norm;
         tv = uv / norm;
-        if (!(fabs(x[0]) <= STATE_MAX && fabs(x[1]) <= STATE_MAX)) {
-            snprintf(msg, (size_t)len, "the state left the allowed range |X|, |V| <= %g at tau = %.17g "
-                     "(X = %.17g, V = %.17g): the response is unbounded for these parameters",
-                     STATE_MAX, (double)m->period_index * T + o_stop, x[0], x[1]);
-            return 1;
-        }
+        if (gear_state_escaped(m, o_stop, x[0], x[1], msg, len)) return 1;
         gear_end_piece(m, o_stop);
     }
     m->phase = gear_phase_at(m, m->offset);

@@ -458,12 +458,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             else
                 o = take_step(&w, &p, step_size(&w, &p), o_stop);
         }
-        if (!(fabs(w.y.x) <= STATE_MAX && fabs(w.y.v) <= STATE_MAX)) {
-            snprintf(msg, (size_t)len, "the state left the allowed range |X|, |V| <= %g at tau = %.17g "
-                     "(X = %.17g, V = %.17g): the response is unbounded for these parameters",
-                     STATE_MAX, (double)m->period_index * w.T + o_stop, w.y.x, w.y.v);
-            return 1;
-        }
+        if (gear_state_escaped(m, o_stop, w.y.x, w.y.v, msg, len)) return 1;
         gear_end_piece(m, o_stop);
     }
     m->phase = gear_phase_at(m, m->offset);

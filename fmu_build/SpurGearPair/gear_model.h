@@ -34,6 +34,9 @@ double gear_next_switch(const ModelData *m, double offset);
 int gear_before(const ModelData *m, int64_t n_end, double offset_end);
 double gear_begin_piece(ModelData *m, int64_t n_end, double offset_end);
 void gear_end_piece(ModelData *m, double stop);
+/* Both integrators at the end of a piece (offset 'stop'): 1 with the message when the state (x, v) has
+ * left |X|, |V| <= STATE_MAX, an unbounded response the step is refused for. */
+int gear_state_escaped(const ModelData *m, double stop, double x, double v, char *msg, int len);
 
 void gear_note_contact_change(ModelData *m, int new_region, double offset);
 void gear_reset_step_diagnostics(ModelData *m);

@@ -373,6 +373,14 @@ double gear_begin_piece(ModelData *m, int64_t n_end, double offset_end) {
     return m->period_index == n_end && offset_end < stop ? offset_end : stop;
 }
 
+int gear_state_escaped(const ModelData *m, double stop, double x, double v, char *msg, int len) {
+    if (fabs(x) <= STATE_MAX && fabs(v) <= STATE_MAX) return 0;
+    snprintf(msg, (size_t)len, "the state left the allowed range |X|, |V| <= %g at tau = %.17g "
+             "(X = %.17g, V = %.17g): the response is unbounded for these parameters",
+             STATE_MAX, (double)m->period_index * gear_period(m) + stop, x, v);
+    return 1;
+}
+
 void gear_end_piece(ModelData *m, double stop) {
     if (stop >= gear_period(m)) {
         m->period_index++;
