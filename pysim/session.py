@@ -136,6 +136,7 @@ _ROUTER = fmi2CallbackLoggerTYPE(_route)
 
 def claim_logger_proxy() -> None:
     """Point fmpy's process-wide logger proxy at pysim's router (see :class:`FmuLog`)."""
+    # a new struct each time: the proxy re-targets only a struct whose logger is not yet the proxy itself
     scratch = fmi2CallbackFunctions()
     scratch.logger = _ROUTER
     addLoggerProxy(ctypes.byref(scratch))
