@@ -26,8 +26,13 @@ $(SUNDIALS_WIN64)/.installed: $(DEBSRC)/sundials/.extracted mk/win64.mk
 	  -DCMAKE_INSTALL_PREFIX=$(abspath $(SUNDIALS_WIN64))/install > $(SUNDIALS_WIN64)/cmake.log
 	$(MAKE) -C $(SUNDIALS_WIN64)/cmake -j2 install > $(SUNDIALS_WIN64)/build.log
 	touch $@
+	# the archives newer than the stamp, so that their empty rule below does not count as a rebuild
+	touch $(SUNDIALS_ARCHIVES_win64)/*.a
 
 $(SUNDIALS_ARCHIVES_win64)/libsundials_%.a: $(SUNDIALS_WIN64)/.installed ;
+# the installed archives are reached through pattern rules only: keep them, or make deletes them as
+# intermediate files and every later `make fmu` cross-builds SUNDIALS again
+.SECONDARY: $(PORTM_SUNDIALS_NAMES:%=$(SUNDIALS_ARCHIVES_win64)/libsundials_%.a)
 
 $(PORTM_DIR)/win64/sundials/libsundials_%.a: $(SUNDIALS_ARCHIVES_win64)/libsundials_%.a mk/portable_math.mk
 	@mkdir -p $(@D)
