@@ -3,6 +3,7 @@ the range or from one orbit (``--period``, ``--x0``, ``--v0`` at ``--from``); br
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -11,6 +12,9 @@ from pysim.cli.orbit import refined
 from pysim.cli.parser import CONTINUATION_DEFAULTS
 from pysim.params import ParameterError
 from pysim.studies.branchstudy import run_continuation
+
+#: Exit status of a run that the wall-clock safety stop ended (files written and flagged incomplete).
+INCOMPLETE_EXIT = 3
 
 
 def run(args) -> int:
@@ -34,7 +38,8 @@ def run(args) -> int:
             raise UsageError(f"{option}: {exc}") from None
     try:
         settings = replace(CONTINUATION_DEFAULTS, ds_max=args.ds_max, ds=min(CONTINUATION_DEFAULTS.ds, args.ds_max),
-                           max_period=args.max_period, max_branches=args.max_branches, jacobian=args.jacobian)
+                           max_period=args.max_period, max_branches=args.max_branches, max_points=args.max_points,
+                           jacobian=args.jacobian)
     except ValueError as exc:
         raise UsageError(f"--ds-max/--max-period: {exc}") from None
     out = output_folder(Path(args.out or f"results/continue_{args.param}"), "--out")
@@ -51,4 +56,8 @@ def run(args) -> int:
     print(f"{len(run.branches)} branches, {sum(len(b.points) for b in run.branches)} points, "
           f"{run.wall_time:.1f} s; events: " + (", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "none"))
     print("wrote " + ", ".join(run.files.values()))
+    if run.incomplete:
+        print(f"incomplete: the --time-limit {args.time_limit:g} s safety stop ended the run (flag 'incomplete' "
+              "in branches.json); rerun with a longer limit for the full result", file=sys.stderr)
+        return INCOMPLETE_EXIT
     return 0

@@ -41,7 +41,8 @@ def _log_program_error(argv: list[str]) -> Path | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (0 ok, 1 program error, 2 usage error, 130 interrupted)."""
+    """Entry point; returns the exit status (0 ok, 1 program error, 2 usage error, 3 incomplete: a wall-clock
+    safety stop ended the run, its files written and flagged, 130 interrupted)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         args = build_parser().parse_args(argv)

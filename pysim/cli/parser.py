@@ -44,8 +44,9 @@ from pysim.system import SOLVERS, OrbitSettings
 
 #: Continuation defaults of the command: the library's own.
 CONTINUATION_DEFAULTS = ContinuationSettings()
-#: Seconds a ``pysim continue`` run may spend on its branches by default.
-DEFAULT_TIME_LIMIT = 900.0
+#: Wall-clock safety stop of a ``pysim continue`` run by default, in seconds (no budget: reaching it marks
+#: the run incomplete, exit status 3; the budgets are counted in steps, points and branches).
+DEFAULT_TIME_LIMIT = 6 * 3600.0
 #: Default output folder of ``pysim chart``.
 CHART_OUT = "results/chart"
 #: The repository's golden files (``pysim regression``).
@@ -155,12 +156,14 @@ def _study_commands(sub) -> None:
     p.add_argument("--max-period", type=period, default=CONTINUATION_DEFAULTS.max_period,
                    help="branch switching stops at this period")
     p.add_argument("--max-branches", type=positive_int, default=CONTINUATION_DEFAULTS.max_branches,
-                   help="branches per run")
+                   help="branch slots per run (a branch stopped by a budget before its second point takes none)")
+    p.add_argument("--max-points", type=positive_int, default=CONTINUATION_DEFAULTS.max_points,
+                   help="branch points per run (all branches)")
     p.add_argument("--ds-max", type=positive, default=CONTINUATION_DEFAULTS.ds_max,
                    help="largest arclength step (parameter scaled by the range)")
     p.add_argument("--jacobian", choices=JACOBIAN_METHODS, default=CONTINUATION_DEFAULTS.jacobian,
                    help="monodromy from the FMU's Jacobian outputs or from central differences")
-    p.add_argument("--time-limit", type=positive, default=DEFAULT_TIME_LIMIT, help="seconds for the branches")
+    p.add_argument("--time-limit", type=positive, default=DEFAULT_TIME_LIMIT, help="wall-clock safety stop in seconds: reaching it marks the run incomplete (exit status 3)")
     p.add_argument("--cloud-points", type=non_negative_int, default=201,
                    help="parameter values of the brute-force background cloud (0: none)")
     jobs_option(p)

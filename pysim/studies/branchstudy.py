@@ -16,6 +16,7 @@ their text in ``REPORT.md`` in :mod:`pysim.studies.continuation_report`.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -23,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from pysim.dynamics.continuation.branch import Branch
-from pysim.dynamics.continuation.cascade import continue_orbits, same_orbit
+from pysim.dynamics.continuation.cascade import CascadeOutcome, continue_orbits, same_orbit
 from pysim.dynamics.continuation.events import Event
 from pysim.dynamics.continuation.io import write_branches
 from pysim.dynamics.continuation.problem import ContinuationSettings
@@ -59,6 +60,7 @@ class ContinuationRun:
     branches: list[Branch]
     wall_time: float
     files: dict
+    incomplete: bool = False  # the wall-clock safety stop ended the run
 
 
 def light_cloud(system: GearSystem, param: str, bounds: tuple[float, float], points: int = 201,
@@ -75,7 +77,7 @@ def light_cloud(system: GearSystem, param: str, bounds: tuple[float, float], poi
 
 def run_continuation(system: GearSystem, param: str, bounds: tuple[float, float], out: Path | None = None, *,
                      starts: list[PeriodicOrbit] | None = None, search: OrbitSettings = OrbitSettings(),
-                     settings: ContinuationSettings = ContinuationSettings(), time_limit: float = 900.0,
+                     settings: ContinuationSettings = ContinuationSettings(), time_limit: float = math.inf,
                      cloud_points: int = 201, jobs: int | None = None, log=print) -> ContinuationRun:
     """Follow the branches of the stable periodic orbits at both ends of ``bounds`` (or of ``starts``).
 
@@ -93,7 +95,9 @@ def run_continuation(system: GearSystem, param: str, bounds: tuple[float, float]
         Run lengths of the brute-force runs that find the attractors at the ends (unused with ``starts``).
     settings : ContinuationSettings
     time_limit : float
-        Seconds for the branches (the cloud and the start search come on top).
+        Wall-clock safety stop of the branches in seconds (the cloud and the start search come on top);
+        reaching it marks the run incomplete (``branches.json`` meta ``incomplete``). The budgets are those
+        of ``settings``, counted in steps, points and branches.
     cloud_points : int
         Grid of the background cloud (0: none).
     jobs : int, optional
@@ -117,25 +121,30 @@ def run_continuation(system: GearSystem, param: str, bounds: tuple[float, float]
         log(f"branch P{branch.period} ({branch.origin}): {len(branch.points)} points, {branch.wall_time:.1f} s, "
             f"{n_graze} grazings; {kinds or 'no bifurcation'}; end: {branch.end}")
 
-    unfinished: list[str] = []
+    outcome = CascadeOutcome()
     branches = continue_orbits(system, param, starts, bounds, settings, time_limit=time_limit, progress=done,
-                               unfinished=unfinished)
-    if unfinished:
-        log(f"{len(unfinished)} branches still queued at the limit of {settings.max_branches} branches "
-            f"(--max-branches), e.g. {unfinished[0]}")
+                               outcome=outcome)
+    unfinished = outcome.unfinished
+    if outcome.incomplete:
+        log(f"incomplete: the wall-clock safety stop (--time-limit {time_limit:g} s) ended the run; "
+            f"{len(unfinished)} branches still queued")
+    elif unfinished:
+        log(f"{len(unfinished)} branches still queued at the budget of {settings.max_branches} branches "
+            f"(--max-branches) or {settings.max_points} points (--max-points), e.g. {unfinished[0]}")
     wall = time.perf_counter() - t0
     files = {}
     if out is not None:
         meta = {"param": param, "bounds": list(bounds), "base": system.params.as_dict(),
                 "solver": asdict(system.solver), "settings": asdict(settings), "wall_time": wall,
-                "starts": [o.to_dict() for o in starts], "not_followed": unfinished}
+                "starts": [o.to_dict() for o in starts], "not_followed": unfinished,
+                "incomplete": outcome.incomplete, "points": outcome.points, "slots": outcome.slots}
         csv_path, json_path = write_branches(branches, out, meta)
         cloud = light_cloud(system, param, bounds, cloud_points, jobs) if cloud_points else None
         figure = branch_diagram(branches, param, Path(out) / "branches.png",
                                 f"branches in {param} (stable solid, unstable dashed) over the zero-start cloud",
                                 cloud)
         files = {"csv": str(csv_path), "json": str(json_path), "figure": str(figure)}
-    return ContinuationRun(param, tuple(bounds), starts, branches, wall, files)
+    return ContinuationRun(param, tuple(bounds), starts, branches, wall, files, outcome.incomplete)
 
 
 # ------------------------------------------------------------------ the study's use

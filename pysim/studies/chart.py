@@ -29,8 +29,11 @@ from typing import NamedTuple
 import numpy as np
 
 from pysim.dynamics.analysis import analyse_point, continue_along
-from pysim.dynamics.classify import MOTION_TYPES
+from pysim.dynamics.classify import MOTION_TYPES, UNBOUNDED
 from pysim.dynamics.impact import IMPACT_TYPES
+from pysim.dynamics.label_check import ShootingCheck, check_label, near_repeat
+from pysim.dynamics.periodic_orbit import PeriodicOrbit
+from pysim.dynamics.shooting import ShootingError, refine_orbit
 from pysim.params import MODEL_PARAMETERS, ParameterError
 from pysim.runs.parallel import imap_points
 from pysim.runs.resumable import run_identity
@@ -58,6 +61,21 @@ class CellRecord(NamedTuple):
     sensitive: int
     x_final: float
     v_final: float
+    brute_motion: int = _INT_FILL
+    brute_period: int = _INT_FILL
+    label_check: int = 0
+    refined_period: int = 0
+    refined_stability: int = _INT_FILL
+    mu1_re: float = _FLOAT_FILL
+    mu1_im: float = _FLOAT_FILL
+    mu2_re: float = _FLOAT_FILL
+    mu2_im: float = _FLOAT_FILL
+
+
+#: What Newton shooting made of a cell's brute-force label (variable ``label_check``).
+LABEL_CHECKS = ("not_checked", "confirmed", "corrected", "not_confirmed")
+#: Stabilities of a refined orbit (variable ``refined_stability``).
+STABILITIES = ("stable", "unstable", "neutral")
 
 
 #: Chart variables: name -> (netCDF type, fill value, attributes).
@@ -75,6 +93,24 @@ VARIABLES = {
     "sensitive": ("i1", _INT_FILL, {"long_name": "another attractor from perturbed initial conditions",
                                     "flag_values": np.array([0, 1, 2], dtype="i1"),
                                     "flag_meanings": "no yes not_probed"}),
+    "brute_motion": ("i1", _INT_FILL, {"long_name": "motion type of the brute-force run before the shooting check",
+                                       "flag_values": np.arange(len(MOTION_TYPES), dtype="i1"),
+                                       "flag_meanings": " ".join(m.replace("-", "_") for m in MOTION_TYPES)}),
+    "brute_period": ("i2", _INT_FILL, {"long_name": "period of the brute-force run before the shooting check "
+                                                    "(0: not periodic)"}),
+    "label_check": ("i1", _INT_FILL, {"long_name": "Newton shooting from the run's last Poincare point: "
+                                                   "the label confirmed, corrected to the refined orbit, or not",
+                                      "flag_values": np.arange(len(LABEL_CHECKS), dtype="i1"),
+                                      "flag_meanings": " ".join(LABEL_CHECKS)}),
+    "refined_period": ("i2", _INT_FILL, {"long_name": "minimal period of the orbit refined by Newton shooting "
+                                                      "(0: none refined)"}),
+    "refined_stability": ("i1", _INT_FILL, {"long_name": "stability of the refined orbit",
+                                            "flag_values": np.arange(len(STABILITIES), dtype="i1"),
+                                            "flag_meanings": " ".join(STABILITIES)}),
+    **{f"mu{k}_{part}": ("f8", _FLOAT_FILL, {"long_name": f"{'real' if part == 're' else 'imaginary'} part of "
+                                                          f"Floquet multiplier {k} of the refined orbit (largest "
+                                                          "modulus first, over its minimal period)"})
+       for k in (1, 2) for part in ("re", "im")},
 }
 
 
@@ -141,11 +177,49 @@ class ChartSpec:
                 system.with_value(self.x.name, x).with_value(self.y.name, y)
 
 
-def _record(point, x_final: float, v_final: float) -> CellRecord:
+def _shooting_check(system: GearSystem, point) -> tuple[ShootingCheck | None, PeriodicOrbit | None]:
+    """Newton from the run's last Poincaré point for a ``P<n>`` label or an ``unresolved`` near-repeat, and
+    the orbit over its minimal period when it is the run's attractor."""
+    motion, poincare = point.motion, point.orbit.poincare
+    if point.impact == UNBOUNDED or len(poincare) < 2:
+        return None, None
+    period = motion.period if motion.label.startswith("P") else (
+        near_repeat(poincare) if motion.label == "unresolved" else None)
+    if not period:
+        return None, None
+    check = check_label(system, poincare, period)
+    orbit = check.attractor
+    if orbit is not None and orbit.minimal_period < orbit.period:
+        # the multipliers of the orbit over its own period, not over a multiple of it
+        try:
+            orbit = refine_orbit(system, orbit.points[0], orbit.minimal_period)
+        except ShootingError:
+            pass
+    return check, orbit if orbit is not None else check.orbit
+
+
+def _record(point, x_final: float, v_final: float, system: GearSystem) -> CellRecord:
     motion = point.motion
     kind = "periodic" if motion.period else motion.label if motion.label in MOTION_TYPES else "unresolved"
+    brute_motion, brute_period = MOTION_TYPES.index(kind), int(motion.period or 0)
+    motion_code, period = brute_motion, brute_period
+    check, orbit = _shooting_check(system, point)
+    refined = {}
+    if check is None:
+        refined["label_check"] = LABEL_CHECKS.index("not_checked")
+    elif check.attractor is None:
+        refined["label_check"] = LABEL_CHECKS.index("not_confirmed")
+    else:
+        motion_code, period = MOTION_TYPES.index("periodic"), check.attractor.minimal_period
+        same = (motion_code, period) == (brute_motion, brute_period)
+        refined["label_check"] = LABEL_CHECKS.index("confirmed" if same else "corrected")
+    if orbit is not None:
+        mu = orbit.multipliers
+        refined.update(refined_period=orbit.minimal_period, refined_stability=STABILITIES.index(orbit.stability),
+                       mu1_re=float(mu[0].real), mu1_im=float(mu[0].imag), mu2_re=float(mu[1].real),
+                       mu2_im=float(mu[1].imag))
     return CellRecord(
-        motion=MOTION_TYPES.index(kind), period=int(motion.period or 0),
+        motion=motion_code, period=period, brute_motion=brute_motion, brute_period=brute_period, **refined,
         lle=np.nan if point.orbit.lle is None else float(point.orbit.lle),
         k01=np.nan if motion.k01 is None else float(motion.k01),
         impact=IMPACT_TYPES.index(point.impact), x_min=float(point.orbit.x_min), x_max=float(point.orbit.x_max),
@@ -155,15 +229,17 @@ def _record(point, x_final: float, v_final: float) -> CellRecord:
 def chart_cell(system: GearSystem, lengths: OrbitSettings, x_name: str, x: float, y_name: str, y: float,
                probe: bool) -> CellRecord:
     """One cell from zero initial conditions, run for ``lengths``."""
-    point = analyse_point(system.with_value(x_name, x).with_value(y_name, y), lengths, probe=probe)
-    return _record(point, *point.orbit.final_state)
+    at = system.with_value(x_name, x).with_value(y_name, y)
+    point = analyse_point(at, lengths, probe=probe)
+    return _record(point, *point.orbit.final_state, at)
 
 
 def chart_row(system: GearSystem, lengths: OrbitSettings, x_name: str, xs: tuple[float, ...], y_name: str,
               y: float, probe: bool) -> list[CellRecord]:
     """One row by continuation in increasing x, the first cell from zero initial conditions."""
-    points = continue_along(system.with_value(y_name, y), lengths, x_name, xs, probe)
-    return [_record(point, *point.orbit.final_state) for point in points]
+    row = system.with_value(y_name, y)
+    points = continue_along(row, lengths, x_name, xs, probe)
+    return [_record(point, *point.orbit.final_state, row.with_value(x_name, x)) for point, x in zip(points, xs)]
 
 
 class _Tasks(Sequence):

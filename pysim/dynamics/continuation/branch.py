@@ -31,7 +31,8 @@ from pysim.system import GearSystem
 class StopReason(str, Enum):
     """Why a half-branch stopped (the text is what branch files and reports show)."""
 
-    TIME_LIMIT = "time limit"
+    TIME_LIMIT = "wall-clock safety stop (the run is incomplete)"
+    POINT_BUDGET = "point budget of the run spent (max_points)"
     MERGED = "merged into an orbit of lower period"
     PARAMETER_EDGE = "reached the edge of the allowed values of the parameter"
     CORRECTOR_FAILED = "corrector failed at the smallest step"
@@ -42,6 +43,47 @@ class StopReason(str, Enum):
     CLOSED_LOOP = "closed loop"
     STEP_LIMIT = "step limit"
     NOT_FOLLOWED = "not followed"
+
+
+#: Stops set by a budget of the run, not by the branch itself: a branch that stops on one of these with fewer
+#: than :data:`SLOT_POINTS` points takes no ``max_branches`` slot (:attr:`Branch.takes_slot`).
+BUDGET_STOPS = frozenset({StopReason.TIME_LIMIT, StopReason.POINT_BUDGET, StopReason.STEP_LIMIT})
+#: Points a budget-stopped branch needs to take a ``max_branches`` slot.
+SLOT_POINTS = 2
+
+
+@dataclass
+class Budget:
+    """What a continuation run may still spend, shared by its branches.
+
+    Attributes
+    ----------
+    points_left : float
+        Branch points the run may still add (``ContinuationSettings.max_points``; counted, so the same
+        command stops at the same point on any machine).
+    deadline : float
+        ``time.perf_counter()`` value of the wall-clock safety stop (``inf``: none). Reaching it stops the run
+        and marks it incomplete; it is no budget (its point depends on the machine's load).
+    timed_out : bool
+        Whether the safety stop was reached.
+    """
+
+    points_left: float = math.inf
+    deadline: float = math.inf
+    timed_out: bool = False
+
+    def stop_reason(self) -> StopReason | None:
+        """The budget reason to stop now, if any (the safety stop is checked on the clock)."""
+        if self.points_left <= 0:
+            return StopReason.POINT_BUDGET
+        if time.perf_counter() > self.deadline:
+            self.timed_out = True
+            return StopReason.TIME_LIMIT
+        return None
+
+    @property
+    def spent(self) -> bool:
+        return self.timed_out or self.points_left <= 0
 
 
 @dataclass
@@ -63,6 +105,9 @@ class Branch:
         The same as data: one per half followed (decreasing side first).
     wall_time : float
         Seconds spent on this branch.
+    born_at : Event or None
+        The period doubling of the period-``n / 2`` branch this branch was switched onto at (None: started
+        from an orbit).
     """
 
     param: str
@@ -73,6 +118,13 @@ class Branch:
     end: str = ""
     stops: tuple[StopReason, ...] = ()
     wall_time: float = 0.0
+    born_at: Event | None = None
+
+    @property
+    def takes_slot(self) -> bool:
+        """Whether the branch counts against ``max_branches``: it does unless a budget of the run
+        (:data:`BUDGET_STOPS`) stopped it before it produced :data:`SLOT_POINTS` points."""
+        return len(self.points) >= SLOT_POINTS or not any(s in BUDGET_STOPS for s in self.stops)
 
     @property
     def values(self) -> list[float]:
@@ -91,15 +143,16 @@ def _at_parameter_limit(problem: Problem, q: float, direction: float) -> bool:
 
 
 def _half_branch(problem: Problem, start: Corrected, tangent: np.ndarray, bounds: tuple[float, float],
-                 settings: ContinuationSettings, deadline: float) -> tuple[list[Corrected], list[Event], StopReason]:
+                 settings: ContinuationSettings, budget: Budget) -> tuple[list[Corrected], list[Event], StopReason]:
     """Follow the branch from ``start`` along ``tangent`` until a stop condition; return points, events, reason."""
     points, events = [start], []
     current, t, ds = start, tangent, settings.ds
     skip_first = minimal_period(start.ev.points[:-1], problem.period) < problem.period
     lo, hi = bounds
     for _ in range(settings.max_steps):
-        if time.perf_counter() > deadline:
-            return points, events, StopReason.TIME_LIMIT
+        stop = budget.stop_reason()
+        if stop is not None:
+            return points, events, stop
         nxt = correct(problem, current.u + ds * t, t, settings.newton_tol)
         on_parent = False
         if nxt is not None:
@@ -133,6 +186,7 @@ def _half_branch(problem: Problem, start: Corrected, tangent: np.ndarray, bounds
             new_events = [e for e in new_events if e.kind not in ("fold", "period-doubling", "merge")]
             skip_first = False
         points.append(nxt)
+        budget.points_left -= 1
         q = nxt.u[2]
         merged = False
         for e in new_events:
@@ -171,7 +225,7 @@ def _start(problem: Problem, orbit_point: np.ndarray, q: float, settings: Contin
 
 def follow_branch(system: GearSystem, param: str, orbit: PeriodicOrbit, bounds: tuple[float, float],
                   settings: ContinuationSettings = ContinuationSettings(), *, directions: tuple[int, ...] = (1, -1),
-                  tangent: np.ndarray | None = None, origin: str = "", deadline: float = math.inf) -> Branch:
+                  tangent: np.ndarray | None = None, origin: str = "", budget: Budget | None = None) -> Branch:
     """Follow the branch through ``orbit`` in ``param`` within ``bounds``.
 
     Parameters
@@ -191,6 +245,8 @@ def follow_branch(system: GearSystem, param: str, orbit: PeriodicOrbit, bounds: 
         ``(dX, dV, dp)`` start direction (branch switching); default the branch's own tangent.
     origin : str
         Recorded on the branch.
+    budget : Budget, optional
+        The run's budget (points, safety stop), shared with its other branches; default none.
 
     Returns
     -------
@@ -214,9 +270,10 @@ def follow_branch(system: GearSystem, param: str, orbit: PeriodicOrbit, bounds: 
         base_tangent = base_tangent / np.linalg.norm(base_tangent)
         f, jac, ev = problem.evaluate(np.array([*orbit.fixed_point, q0]))
         start = Corrected(np.array([*orbit.fixed_point, q0]), base_tangent, ev, 0)
+    budget = Budget() if budget is None else budget
     halves = {}
     for d in directions:
-        halves[d] = _half_branch(problem, start, d * base_tangent, (lo / scale, hi / scale), settings, deadline)
+        halves[d] = _half_branch(problem, start, d * base_tangent, (lo / scale, hi / scale), settings, budget)
     branch = Branch(param, orbit.period, origin=origin)
     back_points, back_events, back_end = halves.get(-1, ([start], [], StopReason.NOT_FOLLOWED))
     fwd_points, fwd_events, fwd_end = halves.get(1, ([start], [], StopReason.NOT_FOLLOWED))

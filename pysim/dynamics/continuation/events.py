@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
+from pysim.dynamics.continuation.criticality import criticality_of, normal_form_coefficient, reduced_coefficient
 from pysim.dynamics.continuation.problem import (
     EVENT_KINDS,
     LOCATE_TOL,
@@ -21,6 +22,7 @@ from pysim.dynamics.continuation.problem import (
 from pysim.dynamics.impact import impact_type
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import ShootingError
+from pysim.fmu.contract import FmuError
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,11 @@ class Event:
         The event lies between branch points ``index - 1`` and ``index``.
     detail : str
         What crossed (which multiplier, which extreme, how the crossing count changed).
+    coefficient : float
+        Of a period doubling: ``kappa``, the cubic coefficient of ``P^{2n}`` on its centre manifold, from the
+        monodromy (:func:`pysim.dynamics.continuation.criticality.normal_form_coefficient`); NaN otherwise.
+    coefficient_check : float
+        The same from map values only (:func:`pysim.dynamics.continuation.criticality.reduced_coefficient`).
     """
 
     kind: str
@@ -49,6 +56,14 @@ class Event:
     point: PeriodicOrbit
     index: int
     detail: str
+    coefficient: float = float("nan")
+    coefficient_check: float = float("nan")
+
+    @property
+    def criticality(self) -> str:
+        """Of a period doubling: from the sign of :attr:`coefficient`
+        (:func:`pysim.dynamics.continuation.criticality.criticality_of`); ``""`` for other kinds."""
+        return criticality_of(self.coefficient) if self.kind == "period-doubling" else ""
 
 
 def test_functions(monodromy: np.ndarray) -> dict[str, float]:
@@ -152,6 +167,17 @@ def _locate_count(chord: _Chord, count_a: int) -> tuple[float, float, Corrected]
     return mid, hi - lo, chord.at(mid)
 
 
+def doubling_coefficients(problem: Problem, at: Corrected) -> tuple[float, float]:
+    """``kappa`` of a located period doubling, from the monodromy and from map values (NaN where the map cannot
+    be evaluated there)."""
+    system = problem.system_at(at.u[2])
+    try:
+        return (normal_form_coefficient(system, at.u[:2], problem.period, problem.method),
+                reduced_coefficient(system, at.u[:2], problem.period))
+    except (ShootingError, FmuError, np.linalg.LinAlgError):
+        return float("nan"), float("nan")
+
+
 def events_between(problem: Problem, a: Corrected, b: Corrected, index: int, tol: float) -> list[Event]:
     """Every event between two consecutive branch points, located, in chord order."""
     chord = _Chord(problem, a, b, tol)
@@ -162,8 +188,12 @@ def events_between(problem: Problem, a: Corrected, b: Corrected, index: int, tol
         width = abs(chord.direction[2] * problem.scale) * (bracket_theta if bracket_theta is not None
                                                            else chord.xtol())
         point = problem.point(at.u, at.ev)
+        kappa = kappa_check = float("nan")
+        if kind == "period-doubling":
+            kappa, kappa_check = doubling_coefficients(problem, at)
         found.append((theta, Event(kind, point.value(problem.param), width, point, index,
-                                   f"{detail}; multipliers {_multiplier_text(point.multipliers)}")))
+                                   f"{detail}; multipliers {_multiplier_text(point.multipliers)}", kappa,
+                                   kappa_check)))
 
     for kind in ("period-doubling", "fold"):
         if ta[kind] * tb[kind] < 0:

@@ -10,35 +10,49 @@ from pathlib import Path
 import numpy as np
 
 from pysim.dynamics.continuation.branch import Branch
+from pysim.dynamics.continuation.cascade import doubling_sides
 from pysim.dynamics.continuation.events import Event
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 
 
 def branch_rows(branches: list[Branch]) -> list[dict]:
-    """Flat rows (one per branch point and per event) for CSV."""
+    """Flat rows (one per branch point and per event) for CSV; period-doubling rows carry their criticality
+    (:data:`CSV_FIELDS`)."""
+    sides = doubling_sides(branches)
     rows = []
     for k, branch in enumerate(branches):
         events_at = {}
-        for e in branch.events:
-            events_at.setdefault(e.index, []).append(e)
+        for j, e in enumerate(branch.events):
+            events_at.setdefault(e.index, []).append((j, e))
         for i, p in enumerate(branch.points):
-            for e in events_at.get(i, []):
-                rows.append(_row(k, branch, e.point, e.kind, e.value))
+            for j, e in events_at.get(i, []):
+                rows.append(_row(k, branch, e.point, e.kind, e.value, e, sides.get((k, j), "")))
             rows.append(_row(k, branch, p, "", p.value(branch.param)))
     return rows
 
 
-def _row(k: int, branch: Branch, p: PeriodicOrbit, kind: str, value: float) -> dict:
+def _row(k: int, branch: Branch, p: PeriodicOrbit, kind: str, value: float, event: Event | None = None,
+         side: str = "") -> dict:
     m = p.multipliers
+    doubling = event is not None and event.kind == "period-doubling"
     return {"branch": k, "param": branch.param, "value": value, "period": branch.period, "event": kind,
             "X": float(p.points[0, 0]), "V": float(p.points[0, 1]),
             "mu1_re": m[0].real, "mu1_im": m[0].imag, "mu2_re": m[1].real, "mu2_im": m[1].imag,
             "abs_mu_max": float(np.abs(m).max()), "stability": p.stability, "impact": p.impact,
-            "x_min": p.x_min, "x_max": p.x_max, "contact_changes": p.contact_changes}
+            "x_min": p.x_min, "x_max": p.x_max, "contact_changes": p.contact_changes,
+            "criticality": event.criticality if doubling else "",
+            "nf_coefficient": event.coefficient if doubling else "",
+            "nf_coefficient_check": event.coefficient_check if doubling else "",
+            "criticality_branch": side}
 
 
+#: Columns of ``branches.csv``. On period-doubling rows: ``criticality`` (super-/subcritical/degenerate, from
+#: the sign of the normal-form coefficient ``nf_coefficient``, ``kappa`` of ``P^{2n}``), ``nf_coefficient_check``
+#: (the same from map values only) and ``criticality_branch`` (from the side the followed doubled branch lies
+#: on; empty when none was followed); empty on the other rows.
 CSV_FIELDS = ("branch", "param", "value", "period", "event", "X", "V", "mu1_re", "mu1_im", "mu2_re", "mu2_im",
-              "abs_mu_max", "stability", "impact", "x_min", "x_max", "contact_changes")
+              "abs_mu_max", "stability", "impact", "x_min", "x_max", "contact_changes", "criticality",
+              "nf_coefficient", "nf_coefficient_check", "criticality_branch")
 
 
 def point_record(p: PeriodicOrbit, param: str) -> dict:
@@ -49,8 +63,12 @@ def point_record(p: PeriodicOrbit, param: str) -> dict:
 
 
 def event_record(e: Event, param: str) -> dict:
-    return {"kind": e.kind, "value": e.value, "bracket": e.bracket, "index": e.index, "detail": e.detail,
-            "orbit": point_record(e.point, param)}
+    record = {"kind": e.kind, "value": e.value, "bracket": e.bracket, "index": e.index, "detail": e.detail,
+              "orbit": point_record(e.point, param)}
+    if e.kind == "period-doubling":
+        record.update(criticality=e.criticality, nf_coefficient=e.coefficient,
+                      nf_coefficient_check=e.coefficient_check)
+    return record
 
 
 def branches_record(branches: list[Branch]) -> list[dict]:

@@ -43,13 +43,17 @@ class ContinuationSettings:
     ds, ds_min, ds_max : float
         Initial, smallest and largest arclength step in ``(X, V, p / range)``.
     max_steps : int
-        Steps per branch.
+        Steps per half-branch.
+    max_points : int
+        Branch points per run (all branches together): a budget counted in points, so a run stops at the
+        same place on any machine.
     newton_tol : float
         Corrector tolerance on ``|P^n(x) - x|``.
     max_period : int
         Branch switching stops at this period.
     max_branches : int
-        Branches per run (the cascade is cut there).
+        Branch slots per run (the cascade is cut there); a branch stopped by a budget before it produced
+        two points takes none (:attr:`pysim.dynamics.continuation.branch.Branch.takes_slot`).
     jacobian : {"auto", "fmu", "fd"}
     """
 
@@ -57,6 +61,7 @@ class ContinuationSettings:
     ds_min: float = 1e-6
     ds_max: float = 0.02
     max_steps: int = 800
+    max_points: int = 100_000
     newton_tol: float = 1e-10
     max_period: int = 32
     max_branches: int = 24
@@ -68,6 +73,8 @@ class ContinuationSettings:
                              "allowed: 0 < ds_min <= ds <= ds_max")
         if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
             raise ValueError(f"max_steps = {self.max_steps!r} is not allowed: a whole number >= 1")
+        if not (isinstance(self.max_points, int) and self.max_points >= 1):
+            raise ValueError(f"max_points = {self.max_points!r} is not allowed: a whole number >= 1")
         if not (isinstance(self.max_period, int) and 1 <= self.max_period <= MAX_PERIOD):
             raise ValueError(f"max_period = {self.max_period!r} is not allowed: a whole number from 1 to {MAX_PERIOD}")
 
