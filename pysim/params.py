@@ -13,6 +13,18 @@ import numpy as np
 
 #: Model parameters that can be swept, in the FMU's order.
 MODEL_PARAMETERS = ("zeta", "Omega", "Fm", "Fah", "a", "b", "eps", "phi")
+#: Long names (what each is, for file metadata) and UDUNITS units ("1": dimensionless) of the model parameters.
+PARAMETER_LONG_NAMES = {
+    "zeta": "damping ratio zeta of the mesh (dimensionless)",
+    "Omega": "mesh frequency ratio Omega: excitation frequency over the natural frequency (dimensionless)",
+    "Fm": "mean mesh force Fm over the backlash force scale (dimensionless)",
+    "Fah": "amplitude Fah of the static transmission error excitation (dimensionless)",
+    "a": "relative stiffness rise a of the double-tooth contact (dimensionless)",
+    "b": "relative stiffness drop b of the single-tooth contact (dimensionless)",
+    "eps": "contact ratio eps (dimensionless)",
+    "phi": "phase phi of the excitation",
+}
+PARAMETER_UNITS = {name: "1" for name in MODEL_PARAMETERS} | {"phi": "rad"}
 
 
 class ParameterError(ValueError):

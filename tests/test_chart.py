@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -13,6 +15,21 @@ from pysim.plots.chart import chart_figures, motion_labels
 from pysim.runs.store import PointStore, use_store
 from pysim.studies.chart import Axis, ChartSpec, chart_cell, run_chart
 from pysim.system import GearSystem, OrbitSettings
+
+#: The UTC time stamp of a chart file's CF ``history`` line: the one part of two runs' files that differs.
+TIME_STAMP = re.compile(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ")
+
+
+def assert_same_chart(a, b) -> None:
+    """Two chart files hold the same values, variables, attributes and encodings; only the time stamp of
+    their CF ``history`` line may differ (it changes the HDF5 checksums, so the bytes are not compared)."""
+    with xr.open_dataset(a) as one, xr.open_dataset(b) as two:
+        assert TIME_STAMP.sub("T", one.attrs.pop("history")) == TIME_STAMP.sub("T", two.attrs.pop("history"))
+        xr.testing.assert_identical(one, two)
+        for name in one.variables:
+            np.testing.assert_array_equal(one[name].encoding.get("_FillValue"), two[name].encoding.get("_FillValue"))
+            assert one[name].dtype == two[name].dtype
+
 
 SHORT = GearSystem()
 SHORT_RUN = OrbitSettings(n_transient=150, n_sample=40)
@@ -33,7 +50,9 @@ def test_file_read_by_xarray_on_the_parameter_grid(chart):
         np.testing.assert_array_equal(ds["Omega"].values, np.linspace(0.7, 1.7, 6).round(12))
         np.testing.assert_array_equal(ds["zeta"].values, np.linspace(0.0, 0.025, 4).round(12))
         assert ds.attrs["complete"] == 1
-        assert set(ds.data_vars) == {"motion", "period", "lle", "k01", "impact", "x_min", "x_max", "sensitive"}
+        assert set(ds.data_vars) == {"motion", "period", "lle", "k01", "impact", "x_min", "x_max", "sensitive",
+                                     "brute_motion", "brute_period", "label_check", "refined_period",
+                                     "refined_stability", "mu1_re", "mu1_im", "mu2_re", "mu2_im"}
         # one cell against the same point analysed directly
         j, i = 2, 4
         point = analyse_point(SHORT.with_value("Omega", float(ds["Omega"][i])).with_value("zeta", float(ds["zeta"][j])),
@@ -41,7 +60,7 @@ def test_file_read_by_xarray_on_the_parameter_grid(chart):
         cell = ds.isel(zeta=j, Omega=i)
         assert float(cell["lle"]) == point.orbit.lle
         assert float(cell["x_min"]) == point.orbit.x_min and float(cell["x_max"]) == point.orbit.x_max
-        assert motion_labels(ds)[j, i] == point.label
+        assert motion_labels(ds, brute_force=True)[j, i] == point.label
         assert ds["motion"].attrs["flag_meanings"].split() == [m.replace("-", "_") for m in MOTION_TYPES]
 
 
@@ -71,7 +90,7 @@ def test_interrupted_chart_resumes_to_the_identical_file(chart, tmp_path):
         assert ds.attrs["complete"] == 0 and int(np.isfinite(ds["motion"].values).sum()) == 9
     with use_store(PointStore(tmp_path / "points.sqlite", settings)):
         assert run_chart(SHORT, SHORT_RUN, SPEC, path, progress=False).complete
-    assert path.read_bytes() == chart.read_bytes()
+    assert_same_chart(path, chart)
 
 
 def test_continuation_rows_start_each_cell_from_its_left_neighbour(tmp_path):
@@ -149,7 +168,7 @@ def test_killed_client_resumed_by_the_same_command_writes_the_identical_file(tmp
     kept = stored_points(run / "points.sqlite")
     assert 5 <= kept < 80, f"the kill came too late or too early to test a resume ({kept} of 80 points)"
     assert main([*args, "--out", str(run)]) == 0
-    assert (run / "chart.nc").read_bytes() == (tmp_path / "whole" / "chart.nc").read_bytes()
+    assert_same_chart(run / "chart.nc", tmp_path / "whole" / "chart.nc")
 
 
 def test_rerun_with_other_settings_refused_in_one_line_naming_the_option(tmp_path, capsys):

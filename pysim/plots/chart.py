@@ -44,9 +44,14 @@ SEED_CUTS = (
 )
 
 
-def motion_labels(ds: xr.Dataset) -> np.ndarray:
-    """Per cell ``'P<n>'``, ``'chaos'``, ``'quasi-periodic'``, ``'unresolved'``, ``'unbounded'`` or ``''`` (not computed)."""
-    motion, period = ds["motion"].values, ds["period"].values
+def motion_labels(ds: xr.Dataset, brute_force: bool = False) -> np.ndarray:
+    """Per cell ``'P<n>'``, ``'chaos'``, ``'quasi-periodic'``, ``'unresolved'``, ``'unbounded'`` or ``''`` (not computed).
+
+    The labels after the shooting check (variables ``motion``, ``period``), or with ``brute_force`` those of
+    the brute-force runs before it (``brute_motion``, ``brute_period``).
+    """
+    prefix = "brute_" if brute_force else ""
+    motion, period = ds[prefix + "motion"].values, ds[prefix + "period"].values
     out = np.full(motion.shape, "", dtype="<U16")
     done = np.isfinite(motion)
     for code, name in enumerate(MOTION_TYPES):

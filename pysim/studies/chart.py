@@ -34,12 +34,15 @@ from pysim.dynamics.impact import IMPACT_TYPES
 from pysim.dynamics.label_check import ShootingCheck, check_label, near_repeat
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import ShootingError, refine_orbit
-from pysim.params import MODEL_PARAMETERS, ParameterError
+from pysim.params import MODEL_PARAMETERS, PARAMETER_LONG_NAMES, PARAMETER_UNITS, ParameterError
 from pysim.runs.parallel import imap_points
+from pysim.runs.provenance import history_line, provenance, source_text
 from pysim.runs.resumable import run_identity
 from pysim.studies.sweep import START_MODES, sweep_values
 from pysim.system import GearSystem, OrbitSettings
 
+#: The CF version chart files follow.
+CF_CONVENTIONS = "CF-1.10"
 #: Seconds between syncs of the chart file while cells arrive.
 SYNC_SECONDS = 2.0
 
@@ -83,13 +86,17 @@ VARIABLES = {
     "motion": ("i1", _INT_FILL, {"long_name": "motion type",
                                  "flag_values": np.arange(len(MOTION_TYPES), dtype="i1"),
                                  "flag_meanings": " ".join(m.replace("-", "_") for m in MOTION_TYPES)}),
-    "period": ("i2", _INT_FILL, {"long_name": "period in excitation periods (0: not periodic)"}),
-    "lle": ("f8", _FLOAT_FILL, {"long_name": "largest Lyapunov exponent", "units": "1 per unit tau"}),
-    "k01": ("f8", _FLOAT_FILL, {"long_name": "0-1 test K (NaN where a period was found)"}),
+    "period": ("i2", _INT_FILL, {"long_name": "period in excitation periods (0: not periodic)", "units": "1"}),
+    "lle": ("f8", _FLOAT_FILL, {"long_name": "largest Lyapunov exponent per unit of dimensionless time tau "
+                                             "(multiply by 2 pi / Omega for the exponent per excitation period)",
+                                "units": "1"}),
+    "k01": ("f8", _FLOAT_FILL, {"long_name": "0-1 test K (NaN where a period was found)", "units": "1"}),
     "impact": ("i1", _INT_FILL, {"long_name": "impact type", "flag_values": np.arange(len(IMPACT_TYPES), dtype="i1"),
                                  "flag_meanings": " ".join(t.replace("-", "_") for t in IMPACT_TYPES)}),
-    "x_min": ("f8", _FLOAT_FILL, {"long_name": "minimum of X over the sampled window"}),
-    "x_max": ("f8", _FLOAT_FILL, {"long_name": "maximum of X over the sampled window"}),
+    "x_min": ("f8", _FLOAT_FILL, {"long_name": "minimum of the dynamic transmission error X (over the half "
+                                               "backlash) over the sampled window", "units": "1"}),
+    "x_max": ("f8", _FLOAT_FILL, {"long_name": "maximum of the dynamic transmission error X (over the half "
+                                               "backlash) over the sampled window", "units": "1"}),
     "sensitive": ("i1", _INT_FILL, {"long_name": "another attractor from perturbed initial conditions",
                                     "flag_values": np.array([0, 1, 2], dtype="i1"),
                                     "flag_meanings": "no yes not_probed"}),
@@ -97,19 +104,19 @@ VARIABLES = {
                                        "flag_values": np.arange(len(MOTION_TYPES), dtype="i1"),
                                        "flag_meanings": " ".join(m.replace("-", "_") for m in MOTION_TYPES)}),
     "brute_period": ("i2", _INT_FILL, {"long_name": "period of the brute-force run before the shooting check "
-                                                    "(0: not periodic)"}),
+                                                    "(0: not periodic)", "units": "1"}),
     "label_check": ("i1", _INT_FILL, {"long_name": "Newton shooting from the run's last Poincare point: "
                                                    "the label confirmed, corrected to the refined orbit, or not",
                                       "flag_values": np.arange(len(LABEL_CHECKS), dtype="i1"),
                                       "flag_meanings": " ".join(LABEL_CHECKS)}),
     "refined_period": ("i2", _INT_FILL, {"long_name": "minimal period of the orbit refined by Newton shooting "
-                                                      "(0: none refined)"}),
+                                                      "(0: none refined)", "units": "1"}),
     "refined_stability": ("i1", _INT_FILL, {"long_name": "stability of the refined orbit",
                                             "flag_values": np.arange(len(STABILITIES), dtype="i1"),
                                             "flag_meanings": " ".join(STABILITIES)}),
     **{f"mu{k}_{part}": ("f8", _FLOAT_FILL, {"long_name": f"{'real' if part == 're' else 'imaginary'} part of "
                                                           f"Floquet multiplier {k} of the refined orbit (largest "
-                                                          "modulus first, over its minimal period)"})
+                                                          "modulus first, over its minimal period)", "units": "1"})
        for k in (1, 2) for part in ("re", "im")},
 }
 
@@ -291,15 +298,27 @@ class _ChartFile:
             ds.createDimension(axis.name, axis.n)
             coord = ds.createVariable(axis.name, "f8", (axis.name,))
             coord[:] = axis.values
-            coord.long_name = f"model parameter {axis.name}"
+            coord.long_name = PARAMETER_LONG_NAMES[axis.name]
+            coord.units = PARAMETER_UNITS[axis.name]
         self.vars = {}
         for name, (kind, fill, attrs) in VARIABLES.items():
             var = ds.createVariable(name, kind, (spec.y.name, spec.x.name), fill_value=fill)
             var.setncatts(attrs)
             self.vars[name] = var
+        settings = chart_settings(system, lengths, spec)
+        record = provenance("chart", settings)
+        ds.Conventions = CF_CONVENTIONS
         ds.title = f"gear-pair chart over ({spec.x.name}, {spec.y.name})"
+        ds.institution = "spur-gear nonlinear dynamics project (pysim)"
+        ds.source = source_text(record)
+        ds.history = history_line(record)
+        ds.references = "seed study: shared/seeds/000_2388099c6c0cf04b.txt; README.md of the pysim checkout"
+        ds.comment = ("each cell is a brute-force run from the start given by 'start'; P<n> and near-repeating "
+                      "unresolved labels are checked by Newton shooting (variables label_check, brute_motion, "
+                      "brute_period, refined_period, refined_stability, mu*)")
+        ds.provenance = json.dumps(record, sort_keys=True)
         ds.start = spec.start
-        ds.settings = json.dumps(chart_settings(system, lengths, spec), sort_keys=True)
+        ds.settings = json.dumps(settings, sort_keys=True)
         ds.complete = 0
         self.open_rows: dict[int, tuple[dict[str, np.ndarray], list[int]]] = {}
         self.last_sync = time.monotonic()
