@@ -16,6 +16,7 @@ from scipy.linalg import expm
 from pysim.dynamics.analysis import analyse_point
 from pysim.dynamics.continuation.branch import StopReason, follow_branch
 from pysim.dynamics.continuation.cascade import continue_orbits, orbits_on_branch
+from pysim.dynamics.continuation.io import read_branch_rows
 from pysim.dynamics.continuation.problem import ContinuationSettings
 from pysim.dynamics.shooting import orbit_from_run, refine_orbit
 from pysim.params import GearParams
@@ -180,7 +181,7 @@ def test_cli_continue_writes_branch_files(tmp_path, capsys):
     code, _, err = _cli(capsys, "continue", "--param", "Omega", "--from", 0.76, "--to", 0.77, "--period", 2, "--max-period", 2,
                 "--cloud-points", 0, "--out", out)
     assert code == 0, err
-    rows = list(csv.DictReader(open(out / "branches.csv")))
+    rows = read_branch_rows(out / "branches.csv")
     doublings = [r for r in rows if r["event"] == "period-doubling"]
     assert len(doublings) == 1 and abs(float(doublings[0]["value"]) - 0.766012) < 1e-5
     assert {r["stability"] for r in rows if not r["event"]} == {"stable", "unstable"}

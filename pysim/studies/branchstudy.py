@@ -33,6 +33,7 @@ from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import ShootingError, orbit_from_run
 from pysim.plots.branches import branch_diagram
 from pysim.runs.parallel import imap_points
+from pysim.runs.provenance import csv_header_lines, provenance
 from pysim.studies.continuation_records import (
     BOUNDARY_WINDOW,
     EXPLAINS,
@@ -134,11 +135,15 @@ def run_continuation(system: GearSystem, param: str, bounds: tuple[float, float]
     wall = time.perf_counter() - t0
     files = {}
     if out is not None:
-        meta = {"param": param, "bounds": list(bounds), "base": system.params.as_dict(),
+        run_settings = {"param": param, "bounds": list(bounds), "base": system.params.as_dict(),
+                        "solver": asdict(system.solver), "settings": asdict(settings),
+                        "starts": [[o.period, *map(float, o.fixed_point)] for o in starts]}
+        record = provenance("continue", run_settings)
+        meta = {"param": param, "bounds": list(bounds), "base": system.params.as_dict(), "provenance": record,
                 "solver": asdict(system.solver), "settings": asdict(settings), "wall_time": wall,
                 "starts": [o.to_dict() for o in starts], "not_followed": unfinished,
                 "incomplete": outcome.incomplete, "points": outcome.points, "slots": outcome.slots}
-        csv_path, json_path = write_branches(branches, out, meta)
+        csv_path, json_path = write_branches(branches, out, meta, csv_header_lines(record))
         cloud = light_cloud(system, param, bounds, cloud_points, jobs) if cloud_points else None
         figure = branch_diagram(branches, param, Path(out) / "branches.png",
                                 f"branches in {param} (stable solid, unstable dashed) over the zero-start cloud",

@@ -21,7 +21,9 @@ from pysim.dynamics.hill import unstable_bands
 from pysim.dynamics.orbit import Orbit, integrate_orbit
 from pysim.params import GearParams, mean_stiffness
 from pysim.plots import figures as plots
+from pysim.records import to_data
 from pysim.runs.parallel import default_jobs, imap_points
+from pysim.runs.provenance import provenance
 from pysim.seed import IMPACT_WINDOW, OMEGA_RANGE, STUDY_POINTS, TABLE2, TABLE2_ZETA, TABLE3, TABLE3_OMEGA, ZETA_RANGE
 from pysim.studies.branchstudy import study_continuation
 from pysim.studies.impactmap import ImpactMap, impact_map
@@ -274,7 +276,7 @@ def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
                      closest=closest, seed_tables={"table2": list(TABLE2), "table3": list(TABLE3)},
                      timings=timings, wall_time=time.perf_counter() - t_start, continuation=continuation,
                      hill_bands=hill_bands, stiffness_sections=stiffness)
-    data.to_json(out / "study.json")
+    data.to_json(out / "study.json", provenance("reproduce", {"quick": quick, "config": to_data(cfg)}))
     write_report(data, out / "REPORT.md")
     print(f"wrote {out / 'REPORT.md'}; total wall time {data.wall_time:.1f} s")
     return 0

@@ -196,9 +196,11 @@ class StudyData:
         """Seconds spent on the seed's studies (Tables 2-4, the study points)."""
         return sum(p.seconds for p in self.timings if p.seed_study)
 
-    def to_json(self, path: Path) -> Path:
-        """Write ``study.json`` (with the derived ``study_time`` for readers such as the benchmark)."""
-        path.write_text(json.dumps({**to_data(self), "study_time": self.study_time}, indent=1))
+    def to_json(self, path: Path, provenance: dict | None = None) -> Path:
+        """Write ``study.json`` (with the derived ``study_time`` for readers such as the benchmark, and the
+        ``provenance`` record of :func:`pysim.runs.provenance.provenance` when given)."""
+        extra = {"study_time": self.study_time} | ({"provenance": provenance} if provenance is not None else {})
+        path.write_text(json.dumps({**to_data(self), **extra}, indent=1))
         return path
 
     @classmethod
@@ -213,6 +215,7 @@ class StudyData:
         """
         data = json.loads(path.read_text())
         data.pop("study_time", None)
+        data.pop("provenance", None)
         try:
             return from_data(cls, data)
         except (TypeError, KeyError) as exc:

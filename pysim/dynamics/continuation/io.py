@@ -79,14 +79,32 @@ def branches_record(branches: list[Branch]) -> list[dict]:
             for b in branches]
 
 
-def write_branches(branches: list[Branch], out_dir, meta: dict | None = None) -> tuple:
-    """Write ``branches.csv`` and ``branches.json`` into ``out_dir``; return their paths."""
+#: Lines of ``branches.csv`` that start with this are comments (the provenance above the column header).
+COMMENT = "#"
+
+
+def write_branches(branches: list[Branch], out_dir, meta: dict | None = None, header: list[str] = ()) -> tuple:
+    """Write ``branches.csv`` and ``branches.json`` into ``out_dir``; return their paths.
+
+    ``header``: comment lines (each starting with :data:`COMMENT`) written above the CSV's column header,
+    e.g. the provenance; :func:`read_branch_rows` skips them.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = out / "branches.csv", out / "branches.json"
+    if any(not line.startswith(COMMENT) or "\n" in line for line in header):
+        raise ValueError(f"CSV header lines must be single lines starting with {COMMENT!r}")
     with open(csv_path, "w", newline="") as f:
+        for line in header:
+            f.write(line + "\n")
         writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
         writer.writeheader()
         writer.writerows(branch_rows(branches))
     json_path.write_text(json.dumps({"meta": meta or {}, "branches": branches_record(branches)}, indent=1))
     return csv_path, json_path
+
+
+def read_branch_rows(path) -> list[dict]:
+    """The rows of a ``branches.csv`` (strings, as :class:`csv.DictReader` gives them), comment lines skipped."""
+    with open(path, newline="") as f:
+        return list(csv.DictReader(line for line in f if not line.startswith(COMMENT)))
