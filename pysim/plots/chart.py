@@ -19,7 +19,7 @@ from matplotlib.patches import Patch
 
 from pysim.dynamics.classify import MOTION_TYPES
 from pysim.dynamics.impact import IMPACT_NAMES, IMPACT_TYPES
-from pysim.plots.figures import IMPACT_COLOURS, SYMBOL, _save, label_colours, label_order
+from pysim.plots.figures import IMPACT_COLOURS, _save, axis_label, label_colours, label_order, overlay_colours
 from pysim.seed import OMEGA_RANGE, TABLE2_BOUNDARIES, TABLE2_ZETA, TABLE3_BOUNDARIES, TABLE3_OMEGA, ZETA_RANGE
 
 #: Colour of cells not computed (an interrupted chart).
@@ -66,7 +66,9 @@ def _axes_names(ds: xr.Dataset) -> tuple[str, str]:
     return x_name, y_name
 
 
-def _draw_cuts(ax, x_name: str, y_name: str) -> None:
+def _draw_cuts(ax, x_name: str, y_name: str, used=()) -> None:
+    """The seed's cuts, in colours far from every colour in ``used`` (the map's labels)."""
+    swept_x, swept_y = overlay_colours(used, 2)
     for cut in SEED_CUTS:
         if {cut.swept, cut.fixed} != {x_name, y_name}:
             continue
@@ -74,15 +76,16 @@ def _draw_cuts(ax, x_name: str, y_name: str) -> None:
         ticks = np.array(cut.boundaries)
         const = np.full(2, cut.value)
         if cut.swept == x_name:
-            ax.plot(line, const, color="#00c0ff", lw=1.4, label=f"{cut.name} ({cut.fixed} = {cut.value:g})")
-            ax.plot(ticks, np.full(len(ticks), cut.value), "|", color="#00c0ff", ms=9, mew=1.4)
+            ax.plot(line, const, color=swept_x, lw=1.4, label=f"{cut.name} ({cut.fixed} = {cut.value:g})")
+            ax.plot(ticks, np.full(len(ticks), cut.value), "|", color=swept_x, ms=9, mew=1.4)
         else:
-            ax.plot(const, line, color="#ff40ff", lw=1.4, label=f"{cut.name} ({cut.fixed} = {cut.value:g})")
-            ax.plot(np.full(len(ticks), cut.value), ticks, "_", color="#ff40ff", ms=9, mew=1.4)
+            ax.plot(const, line, color=swept_y, lw=1.4, label=f"{cut.name} ({cut.fixed} = {cut.value:g})")
+            ax.plot(np.full(len(ticks), cut.value), ticks, "_", color=swept_y, ms=9, mew=1.4)
 
 
 def _category_map(ds: xr.Dataset, categories: np.ndarray, names: list[str], colours: list[str],
-                  legend: list[str], path: Path, title: str) -> Path:
+                  legend: list[str], title: str):
+    """The map figure (not saved): one colour per category, the seed's cuts over it."""
     x_name, y_name = _axes_names(ds)
     index = {name: k for k, name in enumerate(names)}
     codes = np.vectorize(lambda c: index.get(c, -1), otypes=[float])(categories)
@@ -91,22 +94,29 @@ def _category_map(ds: xr.Dataset, categories: np.ndarray, names: list[str], colo
     ax.pcolormesh(ds[x_name].values, ds[y_name].values, codes, cmap=ListedColormap(colours),
                   vmin=-0.5, vmax=len(names) - 0.5, shading="nearest")
     ax.set_facecolor(MISSING_COLOUR)
-    _draw_cuts(ax, x_name, y_name)
+    _draw_cuts(ax, x_name, y_name, colours)
     handles = [Patch(facecolor=c, edgecolor="#555555", label=lab) for c, lab in zip(colours, legend)]
     handles += ax.get_legend_handles_labels()[0]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
-    ax.set(xlabel=SYMBOL.get(x_name, x_name), ylabel=SYMBOL.get(y_name, y_name), title=title)
-    return _save(fig, path)
+    ax.set(xlabel=axis_label(x_name), ylabel=axis_label(y_name), title=title)
+    return fig
 
 
-def motion_map(ds: xr.Dataset, path: Path, title: str = "motion type") -> Path:
-    """One colour per period (up to 40 periods without a shared colour), chaos, quasi-periodic, unresolved, unbounded."""
+def motion_figure(ds: xr.Dataset, title: str = "motion type"):
+    """The motion map (not saved): one colour per label present (periods after the shooting check, chaos,
+    quasi-periodic, unresolved, unbounded), each far in CIELAB from the others
+    (:func:`pysim.plots.figures.label_colours`), the seed's cuts in colours no label uses."""
     labels = motion_labels(ds)
     present = set(labels.ravel()) - {""}
     names = label_order(present)
     colours = list(label_colours(names).values())
     counts = [f"{n} ({int((labels == n).sum())})" for n in names]
-    return _category_map(ds, labels, names, colours, counts, path, title)
+    return _category_map(ds, labels, names, colours, counts, title)
+
+
+def motion_map(ds: xr.Dataset, path: Path, title: str = "motion type") -> Path:
+    """:func:`motion_figure` written to ``path``."""
+    return _save(motion_figure(ds, title), path)
 
 
 def impact_map(ds: xr.Dataset, path: Path, title: str = "impact type") -> Path:
@@ -116,8 +126,8 @@ def impact_map(ds: xr.Dataset, path: Path, title: str = "impact type") -> Path:
     for code, name in enumerate(IMPACT_TYPES):
         labels[np.isfinite(impact) & (impact == code)] = name
     legend = [f"{t}: {IMPACT_NAMES[t]} ({int((labels == t).sum())})" for t in IMPACT_TYPES]
-    return _category_map(ds, labels, list(IMPACT_TYPES), [IMPACT_COLOURS[t] for t in IMPACT_TYPES], legend, path,
-                         title)
+    return _save(_category_map(ds, labels, list(IMPACT_TYPES), [IMPACT_COLOURS[t] for t in IMPACT_TYPES], legend,
+                               title), path)
 
 
 def lle_map(ds: xr.Dataset, path: Path, title: str = "largest Lyapunov exponent") -> Path:
@@ -129,11 +139,11 @@ def lle_map(ds: xr.Dataset, path: Path, title: str = "largest Lyapunov exponent"
     fig, ax = plt.subplots(figsize=(8, 5.2))
     mesh = ax.pcolormesh(ds[x_name].values, ds[y_name].values, lle, cmap="RdBu_r",
                          norm=TwoSlopeNorm(0.0, -span or -1.0, span or 1.0), shading="nearest")
-    fig.colorbar(mesh, ax=ax, label="LLE (1 / unit tau)")
-    _draw_cuts(ax, x_name, y_name)
+    fig.colorbar(mesh, ax=ax, label=r"LLE per unit of dimensionless time $\tau$ (dimensionless)")
+    _draw_cuts(ax, x_name, y_name, ("#b2182b", "#2166ac", "#f7f7f7"))  # RdBu_r's ends and centre
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper left", fontsize=8)
-    ax.set(xlabel=SYMBOL.get(x_name, x_name), ylabel=SYMBOL.get(y_name, y_name), title=title)
+    ax.set(xlabel=axis_label(x_name), ylabel=axis_label(y_name), title=title)
     return _save(fig, path)
 
 

@@ -40,16 +40,58 @@ def label_order(labels) -> list[str]:
     return periods + others + sorted(present - set(periods) - set(others))
 
 
+#: Colours of cells not computed and of the figure background: no label or overlay may look like them.
+BACKGROUND_COLOURS = ("#ffffff",)
+#: Candidates for labels without a colour of their own and for overlays (qualitative maps, many hues).
+_CANDIDATES = tuple(dict.fromkeys(to_hex(c) for name in ("tab20", "tab20b", "tab20c", "Set1", "Dark2", "Set3", "Accent")
+                                  for c in plt.get_cmap(name).colors))
+
+
+def lab(colours) -> np.ndarray:
+    """CIELAB (D65) coordinates of sRGB colours: Euclidean distances there (CIE76 Delta E) are perceptual."""
+    rgb = np.array([matplotlib.colors.to_rgb(c) for c in colours], dtype=float)
+    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    xyz = linear @ np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]).T
+    xyz = xyz / np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.column_stack((116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])))
+
+
+def _farthest(taken: list[str], exclude=()) -> str:
+    """The candidate colour farthest (CIE76) from every colour in ``taken``."""
+    candidates = [c for c in _CANDIDATES if c not in taken and c not in exclude]
+    if not taken:
+        return candidates[0]
+    distance = np.linalg.norm(lab(candidates)[:, None, :] - lab(taken)[None, :, :], axis=2).min(axis=1)
+    return candidates[int(np.argmax(distance))]
+
+
 def label_colours(names: list[str]) -> dict[str, str]:
-    """A colour per name: the shared :data:`LABEL_COLOURS`, and for names without one (P10, P12, ..., P64)
-    unused colours of tab20b/tab20c, a different one each, in the order given."""
-    taken = set(LABEL_COLOURS.values())
-    spare = [to_hex(c) for c in (*plt.get_cmap("tab20b").colors, *plt.get_cmap("tab20c").colors)]
-    spare = iter([c for c in spare if c not in taken])
-    out = {}
+    """A colour per name: the shared :data:`LABEL_COLOURS`, and for names without one (P9, P10, P16, ...) the
+    candidate farthest in CIELAB from the colours of the other names present (and the background), chosen in
+    the order given, so the periods that appear together are told apart."""
+    out = {name: LABEL_COLOURS[name] for name in names if name in LABEL_COLOURS}
     for name in names:
-        out[name] = LABEL_COLOURS.get(name) or next(spare, "#bcbd22")
+        if name not in out:
+            out[name] = _farthest([*out.values(), *BACKGROUND_COLOURS])
+    return {name: out[name] for name in names}
+
+
+def overlay_colours(used, n: int) -> list[str]:
+    """``n`` colours for lines drawn over a map, each far (CIELAB) from every colour in ``used`` and from each
+    other, so an overlay never looks like a label."""
+    taken, out = [*used, *BACKGROUND_COLOURS], []
+    for _ in range(n):
+        colour = _farthest(taken)
+        out.append(colour)
+        taken.append(colour)
     return out
+
+
+def axis_label(name: str) -> str:
+    """The axis label of a model parameter (its symbol; the dimensionless ones say so)."""
+    symbol = SYMBOL.get(name, name)
+    return symbol if name == "phi" else f"{symbol} (dimensionless)"
 
 
 def _save(fig, path: Path) -> Path:
