@@ -207,7 +207,7 @@ def boundary_continuation(system: GearSystem, lengths: OrbitSettings, param: str
         return BoundaryContinuation(param, boundary.at, boundary.from_label, boundary.to_label, n, side, e.kind,
                                     e.value, [(float(m.real), float(m.imag)) for m in e.point.multipliers],
                                     None if graze is None else graze[0].value, abs(e.value - boundary.at) <= EXPLAINS,
-                                    covered)
+                                    covered, e.criticality)
     return BoundaryContinuation(param, boundary.at, boundary.from_label, boundary.to_label, None,
                                 "; ".join(tried) or "no periodic side", None, None, [], None, False)
 

@@ -42,6 +42,9 @@ class BoundaryContinuation:
         The bifurcation lies within :data:`EXPLAINS` of the boundary.
     covered : bool
         The branch reaches the boundary.
+    criticality : str
+        Of a period doubling: ``supercritical``, ``subcritical`` or ``degenerate`` (from the normal-form
+        coefficient, :mod:`pysim.dynamics.continuation.criticality`); ``""`` otherwise.
     """
 
     param: str
@@ -56,6 +59,7 @@ class BoundaryContinuation:
     grazing: float | None
     explains: bool
     covered: bool = True
+    criticality: str = ""
 
     @property
     def distance(self) -> float | None:

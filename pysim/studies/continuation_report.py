@@ -35,7 +35,8 @@ def boundary_cell(study: ContinuationStudy | None, param: str, at: float) -> str
         return (f"P{b.period}: no bifurcation within ±{study.window:g} of the range" if b.covered else
                 f"P{b.period}: the branch stops before the boundary")
     mu = _mu_text(b.multipliers)
-    return (f"{_event_text(b.kind, b.period)} at {b.value:.8f} (μ {mu}; Δ {b.distance:.1e})"
+    critical = f", {b.criticality}" if b.criticality else ""
+    return (f"{_event_text(b.kind, b.period)}{critical} at {b.value:.8f} (μ {mu}; Δ {b.distance:.1e})"
             + ("" if b.explains else " — not at the boundary"))
 
 
@@ -51,7 +52,11 @@ def report_lines(study: ContinuationStudy | None) -> list[str]:
         "boundary; events located to 1e-9). A bifurcation within "
         f"{EXPLAINS:g} explains the boundary; otherwise the orbit stays stable across it and the zero-start run "
         f"changes attractor (coexistence). {explained} of {len(study.boundaries)} boundaries are explained by a "
-        f"local bifurcation. Run time {study.wall_time:.1f} s.",
+        "local bifurcation. A period doubling is supercritical when the cubic coefficient of P^2n on its centre "
+        "manifold is negative (the doubled orbit is born stable where P^n is unstable), subcritical when it is "
+        "positive (born unstable where P^n is still stable, so the attractor jumps); the coefficient comes from "
+        "the FMU's monodromy and is checked against the reduction of map values and the doubled branch's side "
+        f"(branches.csv). Run time {study.wall_time:.1f} s.",
         "",
         "| parameter | bisection | labels | continued orbit | nearest bifurcation | multipliers | distance | "
         "nearest grazing | verdict |",
@@ -59,7 +64,8 @@ def report_lines(study: ContinuationStudy | None) -> list[str]:
     ]
     for b in study.boundaries:
         mu = _mu_text(b.multipliers)
-        kind = f"{_event_text(b.kind, b.period)} at {b.value:.8f}" if b.kind else "none in the window"
+        critical = f" ({b.criticality})" if b.criticality else ""
+        kind = f"{_event_text(b.kind, b.period)}{critical} at {b.value:.8f}" if b.kind else "none in the window"
         dist = "" if b.distance is None else f"{b.distance:.1e}"
         graze = "" if b.grazing is None else f"{b.grazing:.8f}"
         verdict = ("local bifurcation" if b.explains else

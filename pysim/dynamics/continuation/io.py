@@ -74,6 +74,8 @@ def event_record(e: Event, param: str) -> dict:
 def branches_record(branches: list[Branch]) -> list[dict]:
     """JSON-ready list of branches (points, multipliers, stability, events)."""
     return [{"param": b.param, "period": b.period, "origin": b.origin, "end": b.end, "wall_time": b.wall_time,
+             "stops": [s.name for s in b.stops], "takes_slot": b.takes_slot,
+             "born_at": None if b.born_at is None else b.born_at.value,
              "points": [point_record(p, b.param) for p in b.points],
              "events": [event_record(e, b.param) for e in b.events]}
             for b in branches]
