@@ -55,8 +55,9 @@ def test_the_same_start_outside_the_tongue_stays_bounded():
 
 def test_a_chart_cell_records_an_unbounded_point():
     point = analyse_point(system_at(0.97), SHORT_RUN, *LARGE_START)
-    cell = _record(point, *point.orbit.final_state)
+    cell = _record(point, *point.orbit.final_state, system_at(0.97))
     assert MOTION_TYPES[cell.motion] == UNBOUNDED and np.isnan(cell.lle)
+    assert cell.refined_period == 0 and np.isnan(cell.mu1_re)  # no shooting check of an unbounded run
 
 
 def test_an_impact_map_types_an_unbounded_attractor_unbounded():
