@@ -61,6 +61,7 @@ def test_a_branch_beside_the_cloud_is_inside_the_limits():
     x = _all_branch_x(branches)
     assert lo < x.min() and hi > x.max() and lo < cloud[1].min() and hi > cloud[1].max()
     assert ax.get_xlim()[0] <= omegas.min() and ax.get_xlim()[1] >= omegas.max()
+    assert ax.get_xlim()[1] - ax.get_xlim()[0] < 1.1 * np.ptp(omegas)  # the parameter range fills the axis
     assert "(dimensionless)" in ax.get_ylabel() and "(dimensionless)" in fig.axes[-1].get_xlabel()
     plt.close(fig)
 

@@ -36,8 +36,9 @@ ZOOM_RATIO = 3.0
 
 
 def _span(lo: float, hi: float, pad_fraction: float = 0.05) -> tuple[float, float]:
-    """Limits that contain ``[lo, hi]`` with a margin."""
-    pad = pad_fraction * (hi - lo) + 0.05
+    """Limits that contain ``[lo, hi]`` with a margin relative to its width (so a zeta range of 0.015 keeps
+    its scale)."""
+    pad = pad_fraction * (hi - lo) if hi > lo else 0.05 * max(1.0, abs(lo))
     return lo - pad, hi + pad
 
 
@@ -101,7 +102,7 @@ def branch_figure(branches: list[Branch], param: str, title: str = "",
     axes = axes[:, 0]
     for ax in axes:
         _draw(ax, drawn, colours, cloud)
-        ax.set_xlim(*_span(float(all_p.min()), float(all_p.max()), 0.01))
+        ax.set_xlim(*_span(float(all_p.min()), float(all_p.max()), 0.02))
         ax.set_ylabel("Poincaré $X$ at $\\tau = nT$ (dimensionless)")
     axes[0].set_ylim(*_span(*full))
     axes[0].set_title(title + (" (all branches)" if zoom else ""))
