@@ -17,6 +17,15 @@ import numpy as np
 
 R = TypeVar("R")
 
+#: Lines of a pysim CSV file that start with this are comments (the provenance above the column header);
+#: :func:`csv_lines` drops them for :class:`csv.DictReader`.
+CSV_COMMENT = "#"
+
+
+def csv_lines(lines):
+    """The lines of a CSV file without its :data:`CSV_COMMENT` lines."""
+    return (line for line in lines if not line.startswith(CSV_COMMENT))
+
 
 def to_data(value: Any) -> Any:
     """JSON-ready data: dataclasses become dicts, tuples and arrays lists, numpy scalars Python numbers."""

@@ -175,8 +175,9 @@ def test_sweep_writes_csv_clouds_and_figure(tmp_path):
     proc = run("sweep", "--param", "Omega", "--start", 0.8, "--stop", 1.2, "--points", 5, "--transient", 200,
                "--sample", 64, "--jobs", 1, "--out", out)
     assert proc.returncode == 0, proc.stderr
-    lines = (out / "sweep.csv").read_text().strip().splitlines()
+    lines = [line for line in (out / "sweep.csv").read_text().strip().splitlines() if not line.startswith("#")]
     assert len(lines) == 6 and lines[0].startswith("param,value")
+    assert (out / "sweep.csv").read_text().startswith("# software: pysim")  # provenance above the header
     rows = read_rows(out / "sweep.csv")
     assert [r.value for r in rows] == [0.8, 0.9, 1.0, 1.1, 1.2]
     data = load_clouds(out / "poincare.npz")

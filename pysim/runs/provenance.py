@@ -17,14 +17,15 @@ import subprocess
 from collections.abc import Mapping
 from functools import lru_cache
 from importlib import metadata
+from pathlib import Path
 
 from pysim.fmu.session import fmu_file
-from pysim.runs.resumable import PACKAGE_ROOT, code_digest
+from pysim.records import CSV_COMMENT
 
+#: The pysim package whose sources are part of a run's identity.
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 #: The software name in ``source`` attributes.
 SOFTWARE = "pysim"
-#: The comment marker of CSV provenance lines (readers skip lines that start with it).
-CSV_COMMENT = "#"
 
 
 @lru_cache(maxsize=1)
@@ -48,6 +49,19 @@ def git_commit() -> str:
     except (OSError, subprocess.SubprocessError):
         return "unknown"
     return head + ("+changes" if dirty else "")
+
+
+def fmu_digest(fmu_path: Path | None = None) -> str:
+    """SHA-256 of the FMU's bytes: a rebuilt FMU is another setting."""
+    return hashlib.sha256(fmu_file(fmu_path).read_bytes()).hexdigest()[:16]
+
+
+def code_digest() -> str:
+    """SHA-256 of pysim's sources: results of other code are other results."""
+    digest = hashlib.sha256()
+    for source in sorted(PACKAGE_ROOT.rglob("*.py")):
+        digest.update(source.relative_to(PACKAGE_ROOT).as_posix().encode() + b"\0" + source.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def fmu_sha256(fmu_path=None) -> str:

@@ -10,21 +10,18 @@ code) is refused unless ``restart`` discards the stored points.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-from pysim.fmu.session import fmu_file
 from pysim.runs.engine_choice import make_engine
 from pysim.runs.engines import Engine, EngineError, TlsFiles, parse_cluster, use_engine
+from pysim.runs.provenance import code_digest, fmu_digest
 from pysim.runs.store import STORE_NAME, PointStore, SettingsMismatch, use_store
 
 #: Options that change where or how fast a run goes, not what it computes.
 NOT_SETTINGS = frozenset({"func", "command", "command_module", "jobs", "scheduler", "cluster", "out", "format",
                           "restart", "resume", "force", "dashboard", "tls_ca_file", "tls_cert", "tls_key"})
-#: The pysim package whose sources are part of a run's identity.
-PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
 
 class RunRefused(ValueError):
@@ -65,19 +62,6 @@ class EngineChoice:
         elif tls_address:
             raise EngineError("--scheduler tls://... needs --tls-ca-file, --tls-cert and --tls-key "
                               "(the CA certificate, this client's certificate and key, PEM files)")
-
-
-def fmu_digest(fmu_path: Path | None = None) -> str:
-    """SHA-256 of the FMU's bytes: a rebuilt FMU is another setting."""
-    return hashlib.sha256(fmu_file(fmu_path).read_bytes()).hexdigest()[:16]
-
-
-def code_digest() -> str:
-    """SHA-256 of pysim's sources: results of other code are other results."""
-    digest = hashlib.sha256()
-    for source in sorted(PACKAGE_ROOT.rglob("*.py")):
-        digest.update(source.relative_to(PACKAGE_ROOT).as_posix().encode() + b"\0" + source.read_bytes())
-    return digest.hexdigest()[:16]
 
 
 def run_identity(command: str, options: Mapping[str, object]) -> dict:

@@ -19,9 +19,10 @@ import numpy as np
 
 from pysim.dynamics.analysis import PointRecord, PointResult, analyse_point, continue_along
 from pysim.params import MODEL_PARAMETERS, ParameterError
-from pysim.records import from_text, to_text
+from pysim.records import csv_lines, from_text, to_text
 from pysim.runs.atomic import atomic_path
 from pysim.runs.parallel import imap_points
+from pysim.runs.provenance import csv_header_lines, provenance
 from pysim.system import GearSystem, OrbitSettings
 
 @dataclass(frozen=True)
@@ -122,11 +123,12 @@ class _Writer:
     rewrite makes the file the same on every run whatever the completion order.
     """
 
-    def __init__(self, path: Path | None) -> None:
-        self.path, self.file = path, None
+    def __init__(self, path: Path | None, header: list[str] = ()) -> None:
+        self.path, self.file, self.header = path, None, list(header)
         if path is not None:
             path.parent.mkdir(parents=True, exist_ok=True)
             self.file = open(path, "w", newline="")
+            self.file.writelines(line + "\n" for line in self.header)
             self.csv = csv.DictWriter(self.file, fieldnames=CSV_FIELDS)
             self.csv.writeheader()
 
@@ -140,6 +142,7 @@ class _Writer:
             return
         self.file.close()
         with atomic_path(self.path) as partial, open(partial, "w", newline="") as f:
+            f.writelines(line + "\n" for line in self.header)
             writer = csv.DictWriter(f, fieldnames=CSV_FIELDS)
             writer.writeheader()
             writer.writerows(row.csv_cells() for row in rows)
@@ -198,7 +201,13 @@ def run_sweep(
     for v in (values[0], values[-1]):
         system.with_value(param, v)  # refuse out-of-range values before any work starts
     result = SweepResult(param)
-    writer = _Writer(csv_path)
+    header = []
+    if csv_path is not None:
+        settings = {"param": param, "values": [values[0], values[-1], len(values)], "base": system.params.as_dict(),
+                    "solver": asdict(system.solver), "lengths": asdict(lengths), "start": start,
+                    "direction": direction, "probe": probe}
+        header = csv_header_lines(provenance("sweep", settings))
+    writer = _Writer(csv_path, header)
 
     def keep(value: float, dir_name: str, point: PointResult) -> None:
         row = SweepRow.of(param, value, dir_name, point)
@@ -288,6 +297,6 @@ def load_clouds(path: Path) -> dict:
 
 
 def read_rows(path: Path) -> list[SweepRow]:
-    """The typed rows of a sweep CSV written by :func:`run_sweep`."""
+    """The typed rows of a sweep CSV written by :func:`run_sweep` (its ``#`` provenance lines skipped)."""
     with open(path, newline="") as f:
-        return [from_text(SweepRow, cells) for cells in csv.DictReader(f)]
+        return [from_text(SweepRow, cells) for cells in csv.DictReader(csv_lines(f))]

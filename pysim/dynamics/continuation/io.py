@@ -13,6 +13,7 @@ from pysim.dynamics.continuation.branch import Branch
 from pysim.dynamics.continuation.cascade import doubling_sides
 from pysim.dynamics.continuation.events import Event
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
+from pysim.records import CSV_COMMENT, csv_lines
 
 
 def branch_rows(branches: list[Branch]) -> list[dict]:
@@ -81,21 +82,17 @@ def branches_record(branches: list[Branch]) -> list[dict]:
             for b in branches]
 
 
-#: Lines of ``branches.csv`` that start with this are comments (the provenance above the column header).
-COMMENT = "#"
-
-
 def write_branches(branches: list[Branch], out_dir, meta: dict | None = None, header: list[str] = ()) -> tuple:
     """Write ``branches.csv`` and ``branches.json`` into ``out_dir``; return their paths.
 
-    ``header``: comment lines (each starting with :data:`COMMENT`) written above the CSV's column header,
+    ``header``: comment lines (each starting with :data:`CSV_COMMENT`) written above the CSV's column header,
     e.g. the provenance; :func:`read_branch_rows` skips them.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv_path, json_path = out / "branches.csv", out / "branches.json"
-    if any(not line.startswith(COMMENT) or "\n" in line for line in header):
-        raise ValueError(f"CSV header lines must be single lines starting with {COMMENT!r}")
+    if any(not line.startswith(CSV_COMMENT) or "\n" in line for line in header):
+        raise ValueError(f"CSV header lines must be single lines starting with {CSV_COMMENT!r}")
     with open(csv_path, "w", newline="") as f:
         for line in header:
             f.write(line + "\n")
@@ -109,4 +106,4 @@ def write_branches(branches: list[Branch], out_dir, meta: dict | None = None, he
 def read_branch_rows(path) -> list[dict]:
     """The rows of a ``branches.csv`` (strings, as :class:`csv.DictReader` gives them), comment lines skipped."""
     with open(path, newline="") as f:
-        return list(csv.DictReader(line for line in f if not line.startswith(COMMENT)))
+        return list(csv.DictReader(csv_lines(f)))
