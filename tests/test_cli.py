@@ -272,5 +272,6 @@ def test_impact_map_and_sweep_outputs_do_not_depend_on_completion_order(tmp_path
         assert proc.returncode == 0, proc.stderr
         texts.append((out / "sweep.csv").read_text())
     assert texts[0] == texts[1]
-    values = [float(line.split(",")[1]) for line in texts[0].splitlines()[1:]]
+    rows = [line for line in texts[0].splitlines() if not line.startswith("#")]  # below the provenance lines
+    values = [float(line.split(",")[1]) for line in rows[1:]]
     assert values == sorted(values)
