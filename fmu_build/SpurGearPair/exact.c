@@ -58,6 +58,8 @@ static const double TOL_TURN = 1e-9;
 static const double TOL_EXTREME = 1e-15;
 /* Largest B2 dt^2 of a Newton step onto a boundary (twice the X error it may leave). */
 static const double SNAP_TOL = 1e-16;
+/* A located crossing within this distance of X = +-1 is taken there (X set onto the boundary). */
+static const double ROOT_TOL = 4.0 * 2.220446049250313e-16;
 /* Distance from the boundary after which a grazing can be counted again. */
 static const double GRAZE_REARM = 1e-9;
 
@@ -380,6 +382,49 @@ void exact_piece_range(const ExactSolver *s, const ModelData *m, int level, int 
     exact_range_bound(L, m->zeta, W, x0, v0, p0.x, p0.v, acc, bnd[2], bnd[3], h, range);
 }
 
+/* A point of a piece's closed form: local time, state, flow and forcing phase there. */
+typedef struct {
+    double t;
+    State y;
+    Mat2 E;
+    Phase ph;
+} Sample;
+
+/* The crossing of boundary bd within a step over which X is strictly
+ * monotone (step_size, *monotone), so g = sign (X - level) has exactly one
+ * root in (0, h_hi): g(0) > 0 > g(h_hi). Safeguarded Newton on the closed form
+ * (g' = sign V comes with every evaluation) from the secant of the step's
+ * ends, inside the bracket [lo, hi] with g(lo) > 0 > g(hi), regula falsi or
+ * bisection when a Newton step leaves it. Returns the first sample with
+ * |g| <= ROOT_TOL; or, when the bracket collapses first (a root within
+ * rounding), the bracket's end with g < 0; or t = 0 if no sample was taken. */
+static Sample locate_monotone(const Walk *w, const Point *p, const MeshBoundary *bd, double g0, double h_hi,
+                              double g_hi) {
+    const ModelData *m = w->m;
+    Sample s = {0.0, w->y, {1.0, 0.0, 0.0, 1.0}, *p->ph}, best = s;
+    double lo = 0.0, g_lo = g0, hi = h_hi, t = h_hi * (g0 / (g0 - g_hi));
+    for (int i = 0; i < MAX_BISECTIONS; i++) {
+        if (!(t > lo && t < hi)) t = lo + (hi - lo) * (g_lo / (g_lo - g_hi));
+        if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+        if (!(t > lo && t < hi)) break;
+        s.t = t;
+        s.ph = phase_at(w->W * (p->o + t) + m->phi_reduced);
+        s.y = advance_state(p->L, m, w->y, p->p0, &s.ph, t, &s.E);
+        const double g = bd->sign * (s.y.x - bd->level), gd = bd->sign * s.y.v;
+        if (fabs(g) <= ROOT_TOL) return s;
+        if (g > 0.0) {
+            lo = t;
+            g_lo = g;
+        } else {
+            hi = t;
+            g_hi = g;
+            best = s;
+        }
+        t = gd < 0.0 ? t + g / -gd : NAN; /* NaN falls back to regula falsi */
+    }
+    return best;
+}
+
 /* Applies one sub-step's flow matrix to the tangent vector and the step Jacobian. */
 static void apply_flow(Walk *w, const Mat2 *E) {
     const double x = E->e11 * w->tx + E->e12 * w->tv, v = E->e21 * w->tx + E->e22 * w->tv;
@@ -417,6 +462,13 @@ static int search_crossing(Walk *w, const Point *p) {
     return -1;
 }
 
+/* On the crossed boundary at offset o: X onto it, the region beyond entered. */
+static void enter_region(Walk *w, const MeshBoundary *b, double o) {
+    w->y.x = b->level;
+    gear_note_contact_change(w->m, b->target_region, o);
+    *armed_flag(w, b) = 0;
+}
+
 /* Moves onto the crossed boundary (one Newton step, or none at it) and
  * enters the region beyond; returns the new offset. */
 static double take_crossing(Walk *w, const Point *p, const MeshBoundary *b) {
@@ -430,15 +482,21 @@ static double take_crossing(Walk *w, const Point *p, const MeshBoundary *b) {
         apply_flow(w, &E);
         o += dt;
     }
-    w->y.x = b->level;
-    gear_note_contact_change(w->m, b->target_region, o);
-    *armed_flag(w, b) = 0;
+    enter_region(w, b, o);
     return o;
 }
 
-/* Step sizing: the longest step over which no boundary can be crossed (and,
- * where X moves at all, no turning point passed), at least the minimum step. */
-static double step_size(const Walk *w, const Point *p) {
+/* Step sizing: the longest step over which no turning point is passed
+ * (where X moves at all) and, unless X is certified strictly monotone over
+ * the step, no boundary can be crossed; at least the minimum step.
+ *
+ * *monotone = 1 when V keeps a strict sign over the whole step (|V| above
+ * TOL_TURN at the start and the turning-point step certified, not forced):
+ * then X is strictly monotone, so each boundary is crossed at most once
+ * within the step and the sign of X - level at the step's end tells whether
+ * it is; the walk then locates that crossing on the closed form
+ * (locate_monotone) instead of creeping onto it with certified steps. */
+static double step_size(const Walk *w, const Point *p, int *monotone) {
     const LinearPiece *L = p->L;
     const State y = w->y;
     const double acc = p->acc, *bnd = p->bnd;
@@ -446,17 +504,26 @@ static double step_size(const Walk *w, const Point *p) {
     /* rounding in acc and jerk, relative to the size of their terms */
     const double margin2 = 1e-12 * bnd[2], margin3 = 1e-12 * bnd[3];
     double step = p->H;
-    for (int j = 0; j < p->nb; j++) {
-        const double sg = p->bd[j].sign;
-        step = certified_step(sg * (y.x - p->bd[j].level), sg * y.v, sg * acc, bnd[2], bnd[3], step, margin2);
-    }
+    *monotone = 0;
     /* turning points, so that the extremes over a step are exact; moot
      * where X cannot move by TOL_EXTREME over the step (e.g. at rest,
      * where no step away from V = 0 could be certified) */
-    if (fabs(y.v) * step + 0.5 * bnd[2] * step * step > TOL_EXTREME) {
-        const double vsign = fabs(y.v) > TOL_TURN ? (y.v > 0.0 ? 1.0 : -1.0) : (acc >= 0.0 ? 1.0 : -1.0);
-        const double gv = vsign * y.v > 0.0 ? vsign * y.v : 0.0;
-        step = certified_step(gv, vsign * acc, vsign * jerk, bnd[3], bnd[4], step, margin3);
+    if (fabs(y.v) > TOL_TURN && fabs(y.v) * step + 0.5 * bnd[2] * step * step > TOL_EXTREME) {
+        const double vsign = y.v > 0.0 ? 1.0 : -1.0;
+        step = certified_step(vsign * y.v, vsign * acc, vsign * jerk, bnd[3], bnd[4], step, margin3);
+        *monotone = step >= w->min_step;
+    }
+    if (!*monotone) {
+        step = p->H;
+        for (int j = 0; j < p->nb; j++) {
+            const double sg = p->bd[j].sign;
+            step = certified_step(sg * (y.x - p->bd[j].level), sg * y.v, sg * acc, bnd[2], bnd[3], step, margin2);
+        }
+        if (fabs(y.v) * step + 0.5 * bnd[2] * step * step > TOL_EXTREME) {
+            const double vsign = fabs(y.v) > TOL_TURN ? (y.v > 0.0 ? 1.0 : -1.0) : (acc >= 0.0 ? 1.0 : -1.0);
+            const double gv = vsign * y.v > 0.0 ? vsign * y.v : 0.0;
+            step = certified_step(gv, vsign * acc, vsign * jerk, bnd[3], bnd[4], step, margin3);
+        }
     }
     if (step < w->min_step) step = fmin(w->min_step, p->H);
     return step;
@@ -488,6 +555,13 @@ static const LevelFlow *whole_level(const Walk *w, const Point *p, double o_begi
     return p->o == F->start && o_stop == F->end && p->H > w->min_step ? F : NULL;
 }
 
+/* The state at a whole level's end by its precomputed flow. */
+static State level_end_state(const Walk *w, const LevelFlow *F) {
+    const double hx = w->y.x - F->p0x, hv = w->y.v - F->p0v;
+    const State yn = {F->e11 * hx + F->e12 * hv + F->p1x, F->e21 * hx + F->e22 * hv + F->p1v};
+    return yn;
+}
+
 /* A whole level in one step (certified: no crossing, no turning point inside)
  * by its precomputed flow, bit-identical to take_step over it; returns the
  * level's end. */
@@ -501,24 +575,44 @@ static double take_level(Walk *w, const LevelFlow *F) {
 }
 
 /* Stepping: advances by 'step' (shortened onto a boundary that a forced
- * minimum step jumped), updates the tangent, extremes and Jacobian; returns
- * the new offset. */
-static double take_step(Walk *w, const Point *p, double step, double o_stop) {
+ * minimum step jumped, or to the crossing of a monotone step), updates the
+ * tangent, extremes and Jacobian; returns the new offset. */
+static double take_step(Walk *w, const Point *p, double step, double o_stop, int monotone) {
     ModelData *m = w->m;
     const double o = p->o;
     Mat2 E;
     const Phase *end = phase_cached(&w->cache, w->W * (o + step) + m->phi_reduced);
     State yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
     for (int j = 0; j < p->nb; j++) {
-        if (p->bd[j].sign * (yn.x - p->bd[j].level) < -TOL_CONTACT) {
+        const MeshBoundary *b = &p->bd[j];
+        const double g_end = b->sign * (yn.x - b->level);
+        if (monotone && g_end < 0.0) {
+            const Sample c = locate_monotone(w, p, b, b->sign * (w->y.x - b->level), step, g_end);
+            if (c.t > 0.0) {
+                w->cache = c.ph;
+                finish_step(w, c.y, &c.E);
+                enter_region(w, b, o + c.t);
+                return o + c.t;
+            }
+            /* no point found short of the crossing (it lies within rounding of the start):
+             * the bisection below ends the step on it */
+        }
+        if (g_end < -TOL_CONTACT) {
             /* only a forced minimum step can jump a boundary: find where */
-            step = locate_crossing(p->L, m, o, w->y, p->p0, &p->bd[j], step);
+            step = locate_crossing(p->L, m, o, w->y, p->p0, b, step);
             end = phase_cached(&w->cache, w->W * (o + step) + m->phi_reduced);
             yn = advance_state(p->L, m, w->y, p->p0, end, step, &E);
         }
     }
     finish_step(w, yn, &E);
     return (o_stop - (o + step) <= 4.0 * 2.220446049250313e-16 * w->T) ? o_stop : o + step;
+}
+
+/* Whether the state yn at the end of a monotone step lies beyond a boundary of the piece. */
+static int beyond_boundary(const Point *p, State yn) {
+    for (int j = 0; j < p->nb; j++)
+        if (p->bd[j].sign * (yn.x - p->bd[j].level) < 0.0) return 1;
+    return 0;
 }
 
 int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
@@ -552,8 +646,11 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             /* a whole level that the certified step covers (H > min_step, so the
              * step was not forced) by its precomputed flow */
             const LevelFlow *F = whole_level(&w, &p, o_begin, o_stop);
-            const double step = step_size(&w, &p);
-            o = F && step >= p.H ? take_level(&w, F) : take_step(&w, &p, step, o_stop);
+            int monotone;
+            const double step = step_size(&w, &p, &monotone);
+            o = F && step >= p.H && !(monotone && beyond_boundary(&p, level_end_state(&w, F)))
+                    ? take_level(&w, F)
+                    : take_step(&w, &p, step, o_stop, monotone);
         }
         if (gear_state_escaped(m, o_stop, w.y.x, w.y.v, msg, len)) return MODEL_STEP_DISCARD;
         gear_end_piece(m, o_stop);
