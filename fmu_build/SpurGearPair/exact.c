@@ -60,6 +60,8 @@ static const double TOL_EXTREME = 1e-15;
 static const double SNAP_TOL = 1e-16;
 /* A located crossing within this distance of X = +-1 is taken there (X set onto the boundary). */
 static const double ROOT_TOL = 4.0 * 2.220446049250313e-16;
+/* A turning point located to |V| below this (X then within V^2 / (2 |acc|) of its extreme). */
+static const double TOL_TURN_FOUND = 1e-11;
 /* Distance from the boundary after which a grazing can be counted again. */
 static const double GRAZE_REARM = 1e-9;
 
@@ -393,8 +395,7 @@ typedef struct {
 /* The crossing of boundary bd within a step over which X is strictly
  * monotone (step_size, *monotone), so g = sign (X - level) has exactly one
  * root in (0, h_hi): g(0) > 0 > g(h_hi). Safeguarded Newton on the closed form
- * (g' = sign V comes with every evaluation) from the secant of the step's
- * ends, inside the bracket [lo, hi] with g(lo) > 0 > g(hi), regula falsi or
+ * (g' = sign V comes with every evaluation) from a parabola's root, inside the bracket [lo, hi] with g(lo) > 0 > g(hi), regula falsi or
  * bisection when a Newton step leaves it. Returns the first sample with
  * |g| <= ROOT_TOL; or, when the bracket collapses first (a root within
  * rounding), the bracket's end with g < 0; or t = 0 if no sample was taken. */
@@ -402,7 +403,12 @@ static Sample locate_monotone(const Walk *w, const Point *p, const MeshBoundary 
                               double g_hi) {
     const ModelData *m = w->m;
     Sample s = {0.0, w->y, {1.0, 0.0, 0.0, 1.0}, *p->ph}, best = s;
-    double lo = 0.0, g_lo = g0, hi = h_hi, t = h_hi * (g0 / (g0 - g_hi));
+    /* first guess: the root of the parabola with g and g' at the start and g at the end (its error
+     * is third order in the step), else the secant */
+    const double d0 = bd->sign * w->y.v, c = (g_hi - g0 - d0 * h_hi) / (h_hi * h_hi);
+    const double disc = d0 * d0 - 4.0 * c * g0;
+    double lo = 0.0, g_lo = g0, hi = h_hi;
+    double t = disc >= 0.0 && d0 < 0.0 ? 2.0 * g0 / (sqrt(disc) - d0) : h_hi * (g0 / (g0 - g_hi));
     for (int i = 0; i < MAX_BISECTIONS; i++) {
         if (!(t > lo && t < hi)) t = lo + (hi - lo) * (g_lo / (g_lo - g_hi));
         if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
@@ -608,6 +614,71 @@ static double take_step(Walk *w, const Point *p, double step, double o_stop, int
     return (o_stop - (o + step) <= 4.0 * 2.220446049250313e-16 * w->T) ? o_stop : o + step;
 }
 
+/* A turning point ahead, located instead of crept onto. From a point where V
+ * has a strict sign and decelerates (sign V acc < 0), the parabola puts the
+ * turning point at |V / acc|; probe 1.5 times that (at most the rest of the
+ * piece). Where acc keeps its sign over the probe, certified by
+ * |acc(t) - acc(0) - jerk t| <= B4 t^2 / 2, V is strictly monotone there, so
+ * a sign change of V at the probe's end means exactly one turning point
+ * inside, and X is strictly monotone up to it: safeguarded Newton on V (V' =
+ * acc) finds it to |V| <= TOL_TURN_FOUND, and a boundary crossed before it is
+ * located as in a monotone step. Returns the new offset, or a negative value
+ * when the probe proves nothing (the caller takes the certified step). */
+static double take_turning(Walk *w, const Point *p, double o_stop) {
+    const ModelData *m = w->m;
+    const State y0 = w->y;
+    const double vs = y0.v > 0.0 ? 1.0 : -1.0, a0 = vs * p->acc;
+    if (!(a0 < 0.0)) return -1.0;
+    const double jerk = vs * (w->A * w->W * p->ph->cs - p->L->kappa * y0.v - 2.0 * w->zeta * p->acc);
+    double h = 1.5 * (vs * y0.v) / -a0;
+    if (h > p->H) h = p->H;
+    if (!(a0 + (jerk > 0.0 ? jerk : 0.0) * h + 0.5 * p->bnd[4] * h * h + 1e-12 * p->bnd[3] < 0.0)) return -1.0;
+    Sample s = {h, y0, {1.0, 0.0, 0.0, 1.0}, *p->ph};
+    s.ph = phase_at(w->W * (p->o + h) + m->phi_reduced);
+    s.y = advance_state(p->L, m, y0, p->p0, &s.ph, h, &s.E);
+    double f_hi = vs * s.y.v;
+    if (!(f_hi < 0.0)) return -1.0;
+    /* f = sign V: f(0) > 0 > f(h), f' = sign acc < 0 on [0, h] */
+    double lo = 0.0, f_lo = vs * y0.v, hi = h, t = f_lo / -a0;
+    Sample best = s;
+    for (int i = 0; i < MAX_BISECTIONS; i++) {
+        if (!(t > lo && t < hi)) t = lo + (hi - lo) * (f_lo / (f_lo - f_hi));
+        if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+        if (!(t > lo && t < hi)) break;
+        s.t = t;
+        s.ph = phase_at(w->W * (p->o + t) + m->phi_reduced);
+        s.y = advance_state(p->L, m, y0, p->p0, &s.ph, t, &s.E);
+        const double f = vs * s.y.v;
+        best = s;
+        if (fabs(f) <= TOL_TURN_FOUND) break;
+        const double fd = vs * (p->L->c0 + w->A * s.ph.sn - p->L->kappa * s.y.x - 2.0 * w->zeta * s.y.v);
+        if (f > 0.0) {
+            lo = t;
+            f_lo = f;
+        } else {
+            hi = t;
+            f_hi = f;
+        }
+        t = fd < 0.0 ? t + f / -fd : NAN; /* NaN falls back to regula falsi */
+    }
+    /* X is strictly monotone on [0, best.t]: a boundary beyond it was crossed once, before */
+    for (int j = 0; j < p->nb; j++) {
+        const MeshBoundary *b = &p->bd[j];
+        const double g_end = b->sign * (best.y.x - b->level);
+        if (g_end < 0.0) {
+            const Sample c = locate_monotone(w, p, b, b->sign * (y0.x - b->level), best.t, g_end);
+            if (!(c.t > 0.0)) return -1.0;
+            w->cache = c.ph;
+            finish_step(w, c.y, &c.E);
+            enter_region(w, b, p->o + c.t);
+            return p->o + c.t;
+        }
+    }
+    w->cache = best.ph;
+    finish_step(w, best.y, &best.E);
+    return (o_stop - (p->o + best.t) <= 4.0 * 2.220446049250313e-16 * w->T) ? o_stop : p->o + best.t;
+}
+
 /* Whether the state yn at the end of a monotone step lies beyond a boundary of the piece. */
 static int beyond_boundary(const Point *p, State yn) {
     for (int j = 0; j < p->nb; j++)
@@ -648,6 +719,14 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             const LevelFlow *F = whole_level(&w, &p, o_begin, o_stop);
             int monotone;
             const double step = step_size(&w, &p, &monotone);
+            if (monotone && step < p.H) {
+                /* the step stops short of a turning point ahead: locate it */
+                const double turned = take_turning(&w, &p, o_stop);
+                if (turned >= 0.0) {
+                    o = turned;
+                    continue;
+                }
+            }
             o = F && step >= p.H && !(monotone && beyond_boundary(&p, level_end_state(&w, F)))
                     ? take_level(&w, F)
                     : take_step(&w, &p, step, o_stop, monotone);
