@@ -392,6 +392,21 @@ typedef struct {
     Phase ph;
 } Sample;
 
+/* The acceleration X'' at a sample of a piece. */
+static double acceleration(const Walk *w, const LinearPiece *L, const Sample *s) {
+    return L->c0 + w->A * s->ph.sn - L->kappa * s->y.x - 2.0 * w->zeta * s->y.v;
+}
+
+/* Halley's step for a root of f from t, given f, f', f'' there (cubic
+ * convergence: the root searches need two or three evaluations instead of
+ * Newton's three or four); NaN, which sends the caller to its bracket, where
+ * the step is undefined or points the wrong way (f' >= 0 for the decreasing
+ * functions searched here). */
+static double halley(double t, double f, double fd, double fdd) {
+    const double den = 2.0 * fd * fd - f * fdd;
+    return fd < 0.0 && den > 0.0 ? t - 2.0 * f * fd / den : NAN;
+}
+
 /* The crossing of boundary bd within a step over which X is strictly
  * monotone (step_size, *monotone), so g = sign (X - level) has exactly one
  * root in (0, h_hi): g(0) > 0 > g(h_hi). Safeguarded Newton on the closed form
@@ -426,7 +441,7 @@ static Sample locate_monotone(const Walk *w, const Point *p, const MeshBoundary 
             g_hi = g;
             best = s;
         }
-        t = gd < 0.0 ? t + g / -gd : NAN; /* NaN falls back to regula falsi */
+        t = halley(t, g, gd, bd->sign * acceleration(w, p->L, &s));
     }
     return best;
 }
@@ -639,7 +654,7 @@ static double take_turning(Walk *w, const Point *p, double o_stop) {
     double f_hi = vs * s.y.v;
     if (!(f_hi < 0.0)) return -1.0;
     /* f = sign V: f(0) > 0 > f(h), f' = sign acc < 0 on [0, h] */
-    double lo = 0.0, f_lo = vs * y0.v, hi = h, t = f_lo / -a0;
+    double lo = 0.0, f_lo = vs * y0.v, hi = h, t = halley(0.0, f_lo, a0, jerk);
     Sample best = s;
     for (int i = 0; i < MAX_BISECTIONS; i++) {
         if (!(t > lo && t < hi)) t = lo + (hi - lo) * (f_lo / (f_lo - f_hi));
@@ -651,7 +666,8 @@ static double take_turning(Walk *w, const Point *p, double o_stop) {
         const double f = vs * s.y.v;
         best = s;
         if (fabs(f) <= TOL_TURN_FOUND) break;
-        const double fd = vs * (p->L->c0 + w->A * s.ph.sn - p->L->kappa * s.y.x - 2.0 * w->zeta * s.y.v);
+        const double acc = acceleration(w, p->L, &s);
+        const double fd = vs * acc, fdd = vs * (w->A * w->W * s.ph.cs - p->L->kappa * s.y.v - 2.0 * w->zeta * acc);
         if (f > 0.0) {
             lo = t;
             f_lo = f;
@@ -659,7 +675,7 @@ static double take_turning(Walk *w, const Point *p, double o_stop) {
             hi = t;
             f_hi = f;
         }
-        t = fd < 0.0 ? t + f / -fd : NAN; /* NaN falls back to regula falsi */
+        t = halley(t, f, fd, fdd);
     }
     /* X is strictly monotone on [0, best.t]: a boundary beyond it was crossed once, before */
     for (int j = 0; j < p->nb; j++) {
