@@ -483,9 +483,13 @@ static int search_crossing(Walk *w, const Point *p) {
     return -1;
 }
 
-/* On the crossed boundary at offset o: X onto it, the region beyond entered. */
-static void enter_region(Walk *w, const MeshBoundary *b, double o) {
-    w->y.x = b->level;
+/* On the crossed boundary at offset o: the region beyond entered, and X put
+ * onto the boundary if 'snap' (after a Newton step onto it). A located
+ * crossing keeps its exact state instead, within ROOT_TOL of the boundary:
+ * moving it there would be an error of that size that changes non-smoothly
+ * with the start (finite differences of the flow see it, tests/test_shooting.py). */
+static void enter_region(Walk *w, const MeshBoundary *b, double o, int snap) {
+    if (snap) w->y.x = b->level;
     gear_note_contact_change(w->m, b->target_region, o);
     *armed_flag(w, b) = 0;
 }
@@ -503,7 +507,7 @@ static double take_crossing(Walk *w, const Point *p, const MeshBoundary *b) {
         apply_flow(w, &E);
         o += dt;
     }
-    enter_region(w, b, o);
+    enter_region(w, b, o, 1);
     return o;
 }
 
@@ -612,7 +616,7 @@ static double take_step(Walk *w, const Point *p, double step, double o_stop, int
             if (c.t > 0.0) {
                 w->cache = c.ph;
                 finish_step(w, c.y, &c.E);
-                enter_region(w, b, o + c.t);
+                enter_region(w, b, o + c.t, 0);
                 return o + c.t;
             }
             /* no point found short of the crossing (it lies within rounding of the start):
@@ -686,7 +690,7 @@ static double take_turning(Walk *w, const Point *p, double o_stop) {
             if (!(c.t > 0.0)) return -1.0;
             w->cache = c.ph;
             finish_step(w, c.y, &c.E);
-            enter_region(w, b, p->o + c.t);
+            enter_region(w, b, p->o + c.t, 0);
             return p->o + c.t;
         }
     }
