@@ -13,7 +13,9 @@ For each it reports the cost per excitation period (median of repeats) and its
 accuracy: the largest Poincaré-point error over the first periods against the
 oracle (:mod:`pysim.dynamics.reference` at ``rtol = atol = 1e-12``). Only the first
 periods are compared because the chaotic cases diverge from any reference.
-Then the cost per period with a 64-level stiffness profile against the
+Then the cost per period on issue 21's two orbits (impacting P3 at Omega = 1.3, P1 at
+Omega = 0.7, zeta = 0.0025 through (2.7251, -1.1765)) inside the FMU and through the batch
+entry point, the cost per period with a 64-level stiffness profile against the
 rectangle (:mod:`pysim.studies.bench_profile`, a ratio from one run), the wall time and peak memory of the full seed study
 (``python -m pysim reproduce``) and the speed-up from one to two worker
 processes on a fixed parallel sweep.
@@ -158,6 +160,49 @@ def exact_c_only(omegas, n_periods: int = 20000, repeats: int = REPEATS) -> dict
             "seconds_per_period": statistics.median(out.values())}
 
 
+#: The orbits of issue 21's targets: (name, parameters, a start on or near the attractor).
+BENCH_ORBITS = (
+    ("P3 Omega=1.3", GearParams(Omega=1.3), (0.0, 0.0)),
+    ("P1 Omega=0.7 zeta=0.0025", GearParams(Omega=0.7, zeta=0.0025), (2.7251, -1.1765)),
+)
+#: Periods run onto the attractor before timing, and periods timed.
+ORBIT_SETTLE_PERIODS = 2000
+ORBIT_TIMED_PERIODS = 20000
+#: Targets in seconds per period: inside the FMU (one doStep over many periods) and through
+#: pysim's batch entry point (one doStep(T) per period, a record per period).
+FMU_PERIOD_TARGET = 1.2e-6
+BATCH_PERIOD_TARGET = 1.5e-6
+
+
+def orbit_cost(repeats: int = REPEATS) -> dict:
+    """Seconds per period on the issue-21 orbits, inside the FMU and through the batch entry point.
+
+    Each orbit is first run onto its attractor; then the median over ``repeats`` of the
+    process CPU time (the machine may be shared: wall time would count other work) of one
+    ``doStep`` over ``ORBIT_TIMED_PERIODS`` periods, and of ``integrate_orbit`` over as many
+    periods (the batch entry point, one record per period).
+    """
+    session = get_session()
+    out = {}
+    for name, params, (x0, v0) in BENCH_ORBITS:
+        system = GearSystem(params, EXACT_SETTINGS)
+        settled = integrate_orbit(system, OrbitSettings(0, ORBIT_SETTLE_PERIODS), x0, v0).poincare[-1]
+        xa, va = float(settled[0]), float(settled[1])
+        inside, batch = [], []
+        for _ in range(repeats):
+            session.start(params, xa, va, EXACT_SETTINGS)
+            c0 = time.process_time()
+            session.step(ORBIT_TIMED_PERIODS * params.period)
+            inside.append((time.process_time() - c0) / ORBIT_TIMED_PERIODS)
+            c0 = time.process_time()
+            integrate_orbit(system, OrbitSettings(0, ORBIT_TIMED_PERIODS), xa, va)
+            batch.append((time.process_time() - c0) / ORBIT_TIMED_PERIODS)
+        out[name] = {"start": [xa, va], "periods": ORBIT_TIMED_PERIODS,
+                     "fmu_seconds_per_period": statistics.median(inside),
+                     "batch_seconds_per_period": statistics.median(batch)}
+    return out
+
+
 # ------------------------------------------------------------ the seed study
 def _group_pss_kib(pgid: int) -> int:
     """Memory of all processes in a process group (Linux /proc).
@@ -286,10 +331,15 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
                                          - data["exact_c_only"]["seconds_per_period"])
     print("stiffness profile against the rectangle ...", flush=True)
     data["stiffness_profile"] = profile_cost(omegas)
-    print("stiffness profile against the rectangle ...", flush=True)
-    data["stiffness_profile"] = profile_cost(omegas)
+    print("the exact solver on the issue-21 orbits ...", flush=True)
+    data["orbit_cost"] = orbit_cost()
 
     targets = []
+    for name, cost in data["orbit_cost"].items():
+        for key, label, target in (("fmu_seconds_per_period", "inside the FMU", FMU_PERIOD_TARGET),
+                                   ("batch_seconds_per_period", "pysim batch entry point", BATCH_PERIOD_TARGET)):
+            targets.append({"target": f"{name}, {label} <= {target * 1e6:g} us/period (CPU)",
+                            "measured": cost[key] * 1e6, "unit": " us", "pass": cost[key] <= target})
     for label, slow, fast, least in RATIO_TARGETS:
         ratio = methods[slow]["seconds_per_period"] / methods[fast]["seconds_per_period"]
         targets.append({"target": f"{label} >= {least:g}x", "measured": ratio, "unit": "x",
