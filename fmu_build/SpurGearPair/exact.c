@@ -17,6 +17,18 @@
  *     curvature, so the steps converge cubically onto a crossing instead of
  *     quadratically: about 4 steps per crossing or turning point, not 6.
  *
+ * Where V has a strict sign at the start (|V| > TOL_TURN), the step is sized
+ * by the turning point alone: V keeps its sign over it, so X is strictly
+ * monotone and each boundary is crossed at most once inside, which the sign
+ * of X - level at the step's end tells. Such a crossing is located on the
+ * closed form (locate_monotone: Halley's step from a parabola's root,
+ * safeguarded by the bracket) instead of approached with certified steps.
+ * A turning point ahead is located the same way (take_turning): a probe
+ * over which the sign of acc is certified (B4 bounds the fourth derivative)
+ * holds exactly one zero of V when V changes sign across it. Near turning
+ * points (|V| <= TOL_TURN), at rest and for forced minimum steps the
+ * certified boundary steps above are used as before.
+ *
  * Cost: each step needs the forcing phase's sine and cosine at its end, which
  * are kept and reused at the start of the next step, and one exponential and
  * (in contact) one sine-cosine pair for the homogeneous flow. A whole
