@@ -663,7 +663,9 @@ static double take_turning(Walk *w, const Point *p, double o_stop) {
     const double jerk = vs * (w->A * w->W * p->ph->cs - p->L->kappa * y0.v - 2.0 * w->zeta * p->acc);
     double h = 1.5 * (vs * y0.v) / -a0;
     if (h > p->H) h = p->H;
-    if (!(a0 + (jerk > 0.0 ? jerk : 0.0) * h + 0.5 * p->bnd[4] * h * h + 1e-12 * p->bnd[3] < 0.0)) return -1.0;
+    /* the margin covers rounding in acc and the jerk, relative to their bounds */
+    if (!(a0 + (jerk > 0.0 ? jerk : 0.0) * h + 0.5 * p->bnd[4] * h * h + 1e-12 * (p->bnd[2] + p->bnd[3] * h) < 0.0))
+        return -1.0;
     Sample s = {h, y0, {1.0, 0.0, 0.0, 1.0}, *p->ph};
     s.ph = phase_at(w->W * (p->o + h) + m->phi_reduced);
     s.y = advance_state(p->L, m, y0, p->p0, &s.ph, h, &s.E);
