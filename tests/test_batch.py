@@ -69,7 +69,7 @@ def test_fallback_to_plain_fmi_on_an_fmu_without_the_batch_symbol(session, monke
     expected = _run(session, monkeypatch, n, "exact", batch=True)
     # the session's look-up as on a binary without the symbol (a second session in
     # the process would take over fmpy's logger proxy, so the same one is re-bound)
-    monkeypatch.setattr(session_module, "_batch_entry_point", lambda dll: None)
+    monkeypatch.setattr(session.fmi, "batch_entry_point", lambda: None)
     session._bind_fast_path()
     try:
         assert not session.uses_batch

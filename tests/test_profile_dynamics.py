@@ -44,13 +44,13 @@ def test_profile_reaches_the_fmu_parameters():
     system = GearSystem(GearParams(Omega=1.3), stiffness=levels)
     integrate_orbit(system, OrbitSettings(0, 1))
     session = get_session(system.fmu_path)
-    assert session.slave.getInteger([session.vr["nLevels"]]) == [64]
+    assert session.read_integers(["nLevels"]) == [64]
     k = session.read([f"kLevel[{i}]" for i in range(1, 65)])
     f = session.read([f"levelFraction[{i}]" for i in range(1, 65)])
     assert tuple(k) == levels.values and tuple(f) == levels.fractions
     # the next run without a profile is the rectangle again (the reset clears it)
     integrate_orbit(replace(system, stiffness=None), OrbitSettings(0, 1))
-    assert session.slave.getInteger([session.vr["nLevels"]]) == [0]
+    assert session.read_integers(["nLevels"]) == [0]
 
 
 def test_two_level_profile_equal_to_the_rectangle_is_bit_identical():

@@ -83,7 +83,7 @@ class MapEvaluation:
 
 
 def _has_jacobian(session: FmuSession) -> bool:
-    return all(name in session.vr for name in JACOBIAN_OUTPUTS)
+    return all(session.has(name) for name in JACOBIAN_OUTPUTS)
 
 
 def resolve_jacobian(system: GearSystem, method: str) -> str:

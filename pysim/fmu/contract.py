@@ -10,6 +10,10 @@ import numpy as np
 STEP_OUTPUTS = ("X", "V", "Xmin", "Xmax", "tanLog", "tContact")
 STEP_COUNTERS = ("contact", "nContact", "nGrazing")
 
+#: FMI 3.0 arrays whose elements pysim names as the FMI 2.0 FMU's scalars (row-major); every other array
+#: ``name`` of the FMI 3.0 FMU has the elements ``name[1]`` ... (``kLevel[1..64]``, ``levelFraction[1..64]``).
+ARRAY_ELEMENTS = {"stepJacobian": ("dX_dX0", "dX_dV0", "dV_dX0", "dV_dV0")}
+
 #: The FMU's optional batch entry point and its per-period record (``SpurGearPeriod``
 #: in ``fmu_build/SpurGearPair/batch.h``: six doubles, two int32, 56 bytes).
 BATCH_SYMBOL = "spurgear_run_periods"

@@ -1,6 +1,8 @@
 """One loaded SpurGearPair FMU per process, reused for every run.
 
-The FMU is extracted, its model description read and a Co-Simulation
+The FMU (FMI 2.0 or 3.0, read from its model description; the version's
+adapter in :mod:`pysim.fmu.versions` maps pysim's variable names onto it)
+is extracted, its model description read and a Co-Simulation
 instance created once; every run resets that instance with ``fmi2Reset``.
 The per-period hot path calls the FMU's ``fmi2DoStep`` and ``fmi2GetReal``
 through ctypes with preallocated buffers, so a Poincaré point costs two
@@ -21,7 +23,6 @@ from pathlib import Path
 
 import fmpy
 import numpy as np
-from fmpy.fmi2 import FMU2Model, FMU2Slave
 
 from pysim.fmu.contract import (
     BATCH_RECORD,
@@ -34,6 +35,7 @@ from pysim.fmu.contract import (
     UnboundedResponse,
 )
 from pysim.fmu.logging import FmuLog, claim_logger_proxy
+from pysim.fmu.versions import adapter_for
 from pysim.mesh.levels import StiffnessLevels
 from pysim.params import GearParams
 from pysim.system import SOLVERS, SolverSettings
@@ -91,59 +93,52 @@ class FmuSession:
         self.unzip_dir = fmpy.extract(str(path))
         atexit.register(shutil.rmtree, self.unzip_dir, True)
         self.model_description = fmpy.read_model_description(self.unzip_dir)
-        self.vr = {v.name: v.valueReference for v in self.model_description.modelVariables}
         self.log = FmuLog()
-        self._callbacks = self.log.callbacks
-        self.slave = self._new_slave("pysim")
-        self._me_model: FMU2Model | None = None
+        self.fmi = adapter_for(self.model_description, self.unzip_dir, self.log)
+        self.slave = self.fmi.new_slave("pysim")
+        self._me_model = None
         self._time = 0.0
         self._bind_fast_path()
 
     # ------------------------------------------------------------------ set-up
-    def _new_slave(self, name: str) -> FMU2Slave:
-        md = self.model_description
-        slave = FMU2Slave(
-            guid=md.guid,
-            unzipDirectory=self.unzip_dir,
-            modelIdentifier=md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
-        slave.instantiate(callbacks=self._callbacks, loggingOn=False)
-        return slave
+    @property
+    def fmi_version(self) -> str:
+        """The loaded FMU's FMI version, ``"2.0"`` or ``"3.0"``."""
+        return self.fmi.version
+
+    def has(self, name: str) -> bool:
+        """Whether the FMU has the variable pysim calls ``name`` (FMI 2.0 names, e.g. ``"kLevel[3]"``)."""
+        return self.fmi.has(name)
 
     def _bind_fast_path(self) -> None:
-        # Own prototypes of the two hot entry points, taking plain addresses:
-        # cheaper to call than fmpy's checked wrappers, and fmi2GetReal can
-        # write straight into a numpy row.
-        dll = self.slave.dll
-        self._do_step = _DO_STEP(("fmi2DoStep", dll))
-        self._get_real = _GET_REAL(("fmi2GetReal", dll))
+        # Own prototypes of the hot entry points, taking plain addresses (the version adapter's):
+        # cheaper to call than fmpy's checked wrappers, and the getter can write straight into a numpy row.
+        self._do_step, self._get_real, self._get_integer = self.fmi.fast_path()
         self._component = self.slave.component
+        vr = self.fmi.scalar_vr
         n_real = len(STEP_OUTPUTS)
-        self._real_vrs = (ctypes.c_uint * n_real)(*(self.vr[n] for n in STEP_OUTPUTS))
+        self._real_vrs = (ctypes.c_uint * n_real)(*(vr(n) for n in STEP_OUTPUTS))
         self._real_vrs_address = ctypes.addressof(self._real_vrs)
-        self._int_vrs = [self.vr[n] for n in STEP_COUNTERS]
         # the counters and the state read around every run, on the same plain-address path as the steps
-        self._get_integer = _GET_REAL(("fmi2GetInteger", dll))  # same C signature, int values
-        self._counter_vrs = (ctypes.c_uint * len(STEP_COUNTERS))(*self._int_vrs)
+        self._counter_vrs = (ctypes.c_uint * len(STEP_COUNTERS))(*(vr(n) for n in STEP_COUNTERS))
         self._counter_values = (ctypes.c_int * len(STEP_COUNTERS))()
-        self._state_vrs = (ctypes.c_uint * 2)(self.vr["X"], self.vr["V"])
+        self._state_vrs = (ctypes.c_uint * 2)(vr("X"), vr("V"))
         self._state_values = (ctypes.c_double * 2)()
         self._n_real = n_real
         self._one_step = np.empty((1, n_real))
-        self._batch = _batch_entry_point(dll)
+        self._batch = self.fmi.batch_entry_point()
         self._period = float("nan")  # of the started run: the batch's step
-        self._time_vr = (ctypes.c_uint * 1)(self.vr["time"])
-        if "communicationStepSizeMax" not in self.vr:
+        self._time_vr = (ctypes.c_uint * 1)(vr("time"))
+        if not self.has("communicationStepSizeMax"):
             raise FmuError(f"{self.fmu_path} has no communicationStepSizeMax (the run contract of "
                            "fmu_build/SpurGearPair/INTERFACE.md): rebuild it with `make fmu`")
-        self._step_max_vr = (ctypes.c_uint * 1)(self.vr["communicationStepSizeMax"])
+        self._step_max_vr = (ctypes.c_uint * 1)(vr("communicationStepSizeMax"))
         self._step_max = float("nan")
 
     # ------------------------------------------------------------------ runs
     def _fail(self, what: str, status: int | None = None) -> FmuError:
         message = self.log.last()
-        unbounded = status == FMI2_DISCARD and self.slave.getInteger([self.vr["unbounded"]])[0] == 1
+        unbounded = status == FMI2_DISCARD and self.fmi.get_integers(["unbounded"])[0] == 1
         return (UnboundedResponse if unbounded else FmuError)(f"{what}: {message}")
 
     def start(
@@ -172,17 +167,17 @@ class FmuSession:
         slave = self.slave
         claim_logger_proxy()
         self.log.clear()
+        fmi = self.fmi
         try:
             slave.reset()
+            fmi.forget_arrays()
             names = list(params.as_dict()) + ["X", "V", "rtol", "atol"]
             values = list(params.as_dict().values()) + [x0, v0, settings.rtol, settings.atol]
-            slave.setReal([self.vr[n] for n in names], values)
-            slave.setInteger([self.vr["solver"]], [SOLVERS[settings.solver]])
+            fmi.set_reals(names, values)
+            fmi.set_integers(["solver"], [SOLVERS[settings.solver]])
             if stiffness is not None:
                 self._set_stiffness(stiffness)
-            slave.setupExperiment(startTime=start_time)
-            slave.enterInitializationMode()
-            slave.exitInitializationMode()
+            fmi.initialize(start_time)
         except Exception as exc:  # fmpy raises a bare exception type per status
             raise self._fail("the FMU refused the run set-up") from exc
         step_max = ctypes.c_double()
@@ -196,8 +191,8 @@ class FmuSession:
     def _set_stiffness(self, stiffness: StiffnessLevels) -> None:
         # nLevels first: the FMU refuses kLevel[i], levelFraction[i] beyond the level count it holds
         values = stiffness.fmu_parameters()
-        self.slave.setInteger([self.vr["nLevels"]], [int(values.pop("nLevels"))])
-        self.slave.setReal([self.vr[n] for n in values], [float(v) for v in values.values()])
+        self.fmi.set_integers(["nLevels"], [int(values.pop("nLevels"))])
+        self.fmi.set_reals(list(values), [float(v) for v in values.values()])
 
     def step(self, h: float) -> tuple[float, ...]:
         """Advance by ``h`` and return the :data:`STEP_OUTPUTS` values."""
@@ -354,9 +349,7 @@ class FmuSession:
         """
         md = self.model_description
         if self._me_model is None:
-            self._me_model = FMU2Model(guid=md.guid, unzipDirectory=self.unzip_dir,
-                                       modelIdentifier=md.modelExchange.modelIdentifier, instanceName="pysim-me")
-            self._me_model.instantiate(callbacks=self._callbacks, loggingOn=False)
+            self._me_model = self.fmi.new_model("pysim-me")
         else:
             self._me_model.reset()
         claim_logger_proxy()
@@ -364,8 +357,8 @@ class FmuSession:
         try:
             return fmpy.simulate_fmu(
                 self.unzip_dir, model_description=md, fmu_instance=self._me_model, fmi_type="ModelExchange",
-                start_values={**(stiffness.fmu_parameters() if stiffness is not None else {}), **params.as_dict(),
-                              "X": x0, "V": v0}, stop_time=stop_time,
+                start_values=self.fmi.start_values({**(stiffness.fmu_parameters() if stiffness is not None else {}),
+                                                    **params.as_dict(), "X": x0, "V": v0}), stop_time=stop_time,
                 output_interval=output_interval, relative_tolerance=rtol, output=["X", "V"],
                 record_events=False, validate=False)
         except Exception as exc:
@@ -389,28 +382,18 @@ class FmuSession:
 
     def read(self, names: list[str]) -> list[float]:
         """Read Real variables by name (slow path, for outputs not in the hot loop)."""
-        return self.slave.getReal([self.vr[n] for n in names])
+        return self.fmi.get_reals(names)
+
+    def read_integers(self, names: list[str]) -> list[int]:
+        """Read Integer variables by name (slow path)."""
+        return self.fmi.get_integers(names)
 
     @property
     def time(self) -> float:
         return self._time
 
 
-_DO_STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
-_GET_REAL = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t, ctypes.c_void_p)
-
-_BATCH = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_int64, ctypes.c_void_p, ctypes.c_size_t,
-                          ctypes.c_void_p)
-
 _SESSIONS: dict[str, FmuSession] = {}
-
-
-def _batch_entry_point(dll: ctypes.CDLL):
-    """The FMU's :data:`BATCH_SYMBOL` as a ctypes function, or None when the binary does not export it."""
-    try:
-        return _BATCH((BATCH_SYMBOL, dll))
-    except AttributeError:
-        return None
 
 
 def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:
