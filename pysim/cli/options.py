@@ -29,9 +29,12 @@ import os
 import tempfile
 from pathlib import Path
 
+import fmpy
+
 from pysim.dynamics.classify import MIN_01_POINTS
 from pysim.fmu.contract import STATE_LIMIT
 from pysim.fmu.session import fmu_file
+from pysim.fmu.versions import FMI_VERSIONS, fmi_version
 from pysim.mesh.geometry import MeshInputError
 from pysim.mesh.levels import MAX_LEVELS, ProfileError, StiffnessLevels, read_profile_csv, sample_levels
 from pysim.mesh.standard import DEFAULT_LEVELS, geometric_profile
@@ -120,6 +123,9 @@ def model_options(p: argparse.ArgumentParser) -> None:
     for name in MODEL_PARAMETERS:
         g.add_argument(f"--{name}", type=finite, default=getattr(DEFAULTS, name),
                        help=f"default {getattr(DEFAULTS, name)}")
+    p.add_argument("--fmu", metavar="FILE", default=None,
+                   help="the SpurGearPair FMU, FMI 2.0 or 3.0 (default $SPURGEAR_FMU or build/SpurGearPair.fmu; "
+                        "build/fmi3/SpurGearPair.fmu gives the same results)")
     stiffness_options(p)
 
 
@@ -200,10 +206,30 @@ def system_from(args) -> GearSystem:
     except ParameterError as exc:
         raise option_error(exc) from None
     stiffness = stiffness_from(args)
+    if getattr(args, "fmu", None) is not None:
+        use_fmu(args.fmu)
     fmu = fmu_file()
     if not fmu.is_file():
         raise UsageError(f"the FMU {fmu} does not exist: build it with `make fmu` (or set SPURGEAR_FMU)")
     return GearSystem(params, solver, stiffness=stiffness)
+
+
+def use_fmu(path: str) -> None:
+    """``--fmu``: check the file is an FMU of a version pysim drives, and make it the process's FMU.
+
+    It becomes ``$SPURGEAR_FMU``, which every session, worker process and run record reads
+    (:func:`pysim.fmu.session.fmu_file`), so a sweep's workers and its resumable store see the same FMU.
+    """
+    fmu = Path(path).resolve()
+    if not fmu.is_file():
+        raise UsageError(f"--fmu {path}: no such file; give an FMU file (`make fmu` builds build/SpurGearPair.fmu "
+                         "and build/fmi3/SpurGearPair.fmu)")
+    try:
+        fmi_version(fmpy.read_model_description(str(fmu)))
+    except Exception as exc:  # not a zip, no modelDescription.xml, another FMI version: all the user's file
+        raise UsageError(f"--fmu {path}: not an FMU pysim can drive ({exc}); allowed: FMI "
+                         f"{' or '.join(FMI_VERSIONS)} SpurGearPair FMUs") from None
+    os.environ["SPURGEAR_FMU"] = str(fmu)
 
 
 def lengths_from(args, dense: int = 0) -> OrbitSettings:

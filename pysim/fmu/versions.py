@@ -228,9 +228,10 @@ class Fmi3Adapter(_Adapter):
         dll = self.slave.dll
         do_step3 = _DO_STEP3(("fmi3DoStep", dll))
         get_float64, get_int32 = _GET3(("fmi3GetFloat64", dll)), _GET3(("fmi3GetInt32", dll))
-        flags = [ctypes.c_bool() for _ in range(3)]
-        last = ctypes.c_double()
-        event, terminate, early = (ctypes.addressof(f) for f in flags)
+        # doStep's four results, kept alive with the adapter: the FMU writes them on every step
+        self._step_flags = flags = (ctypes.c_bool * 3)()
+        self._step_last = last = ctypes.c_double()
+        event, terminate, early = (ctypes.addressof(flags) + i * ctypes.sizeof(ctypes.c_bool) for i in range(3))
         last_ref = ctypes.addressof(last)
 
         def do_step(component, t, h, no_set_state):
