@@ -15,7 +15,7 @@ from pysim.drivetrain.study import MASTERS, STEPS_PER_PERIOD, convergence, markd
 
 def run(args: argparse.Namespace) -> int:
     output_folder(args.out, "--out")
-    case = cases.periodic()
+    case = cases.CASES[args.case]()
     if args.cost:
         engines = [e for e in args.engines if e not in MASTERS]
         lines = ["| engine | gear solver | wall per communication step (us) |", "|---|---|---|"]
@@ -26,8 +26,9 @@ def run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     rows = convergence(case, args.engines, STEPS_PER_PERIOD, args.out / "work", args.solver, args.periods)
     table = markdown_table(rows)
-    (args.out / f"convergence_{args.solver}.md").write_text(table + "\n")
-    (args.out / f"convergence_{args.solver}.json").write_text(json.dumps([asdict(r) for r in rows], indent=1))
+    stem = f"convergence_{args.solver}" if args.case == "periodic" else f"convergence_{args.case}_{args.solver}"
+    (args.out / f"{stem}.md").write_text(table + "\n")
+    (args.out / f"{stem}.json").write_text(json.dumps([asdict(r) for r in rows], indent=1))
     print(table)
     print(f"study wall time {time.perf_counter() - t0:.1f} s")
     return 0

@@ -198,6 +198,8 @@ def _other_commands(sub) -> None:
     p.add_argument("--engines", nargs="+", choices=(*ENGINES, *MASTERS), default=list(ENGINES_STUDIED))
     p.add_argument("--solver", choices=sorted(SOLVERS), default="exact")
     p.add_argument("--periods", type=positive_int, default=8, help="horizon in mesh periods")
+    p.add_argument("--case", choices=sorted(CASES), default="periodic",
+                   help="drivetrain case (the table of docs/drivetrain.md: periodic)")
     p.add_argument("--cost", action="store_true", help="only measure SpurGearTorsional's cost per step per engine")
 
     p = _command(sub, "drivetrain-init", "drivetrain_init",

@@ -320,6 +320,7 @@ def preflight(package: SspPackage) -> None:
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
     from fmpy.ssp.ssd import read_ssd
 
 
@@ -329,20 +330,30 @@ def preflight(package: SspPackage) -> None:
         md = read_model_description(str(path))
         variables = {v.name: v for v in md.modelVariables}
         log = FmuLog()  # pysim's routed logger: safe beside fmpy's process-wide logger proxy
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)),
-                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName=element.name)
-        fmu.instantiate(callbacks=log.callbacks, loggingOn=True)
+        fmi3 = str(md.fmiVersion).startswith("3.")
+        fmu = (FMU3Slave if fmi3 else FMU2Slave)(guid=md.guid, unzipDirectory=extract(str(path)),
+                                                 modelIdentifier=md.coSimulation.modelIdentifier,
+                                                 instanceName=element.name)
+        if fmi3:  # FMI 3.0 passes the message formatted: no logger proxy
+            fmu.instantiate(loggingOn=True, logMessage=lambda env, status, category, message:
+                            log._log(status, category, message))
+        else:
+            fmu.instantiate(callbacks=log.callbacks, loggingOn=True)
+        set_integer, set_real = (fmu.setInt32, fmu.setFloat64) if fmi3 else (fmu.setInteger, fmu.setReal)
         try:
-            fmu.setupExperiment(startTime=0.0)
-            fmu.enterInitializationMode()
+            if fmi3:
+                fmu.enterInitializationMode(startTime=0.0)
+            else:
+                fmu.setupExperiment(startTime=0.0)
+                fmu.enterInitializationMode()
             for binding in element.parameterBindings:
                 for pset in binding.parameterValues:
                     for p in pset.parameters:
                         v = variables[p.name]
-                        if v.type == "Integer":
-                            fmu.setInteger([v.valueReference], [int(p.value)])
+                        if v.type in ("Integer", "Int32"):
+                            set_integer([v.valueReference], [int(p.value)])
                         else:
-                            fmu.setReal([v.valueReference], [float(p.value)])
+                            set_real([v.valueReference], [float(p.value)])
             fmu.exitInitializationMode()
         except Exception:
             detail = log.last()

@@ -143,17 +143,20 @@ def run_events(system: System, signals: Sequence[Signal], step: float, stop: flo
 
     times, rows = [], []
     wall = time.perf_counter()
-    t, k = 0.0, 0
+    t, k, on_grid = 0.0, 0, True
     while k < n:
         t_grid = (k + 1) * step
         exchange()
+        # from a grid point the step is `step` itself, as the engines take it (not t_grid - t, which
+        # can differ in the last bit); after an early return, the rest of the way to the grid point
+        h = step if on_grid else t_grid - t
         end, raised = t_grid, {}
         saved = {i.name: i.fmu.getFMUState() for i in event_fmus} if len(event_fmus) > 1 else {}
         pending = list(event_fmus)
         reached: dict[str, float] = {}
         while pending:
             inst_ = pending.pop(0)
-            event, early, last = inst_.step(t, end - t)
+            event, early, last = inst_.step(t, h if end == t_grid else end - t)
             reached[inst_.name] = last if early else end
             raised[inst_.name] = event
             if early and last < end:
@@ -165,7 +168,7 @@ def run_events(system: System, signals: Sequence[Signal], step: float, stop: flo
                         del reached[other.name]
                         pending.append(other)
         for i in plain_fmus:
-            i.step(t, end - t)
+            i.step(t, h if end == t_grid else end - t)
         for name, state in saved.items():
             inst[name].fmu.freeFMUState(state)
         t = end
@@ -178,8 +181,9 @@ def run_events(system: System, signals: Sequence[Signal], step: float, stop: flo
             for i in handling:
                 i.update_discrete_states()
                 i.fmu.enterStepMode()
-        if t_grid - t <= GRID_SNAP * step:
-            k += 1
+        on_grid = t_grid - t <= GRID_SNAP * step
+        if on_grid:
+            t, k = t_grid, k + 1
         times.append(t)
         rows.append([inst[c].get(v) for c, v in signals])
     wall = time.perf_counter() - wall

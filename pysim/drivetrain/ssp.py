@@ -73,7 +73,13 @@ def _ssv(tag: str) -> str:
     return f"{{{SSV_NS}}}{tag}"
 
 
+#: SSP 1.0 knows the FMI 2.0 type names: an FMI 3.0 variable's type as SSP 1.0 writes it.
+SSP_TYPE = {"Float64": "Real", "Float32": "Real", "Int32": "Integer", "Int64": "Integer", "Int16": "Integer",
+            "Int8": "Integer", "UInt32": "Integer", "UInt16": "Integer", "UInt8": "Integer"}
+
+
 def _value_element(parent: etree._Element, namespace_tag, type_name: str, value=None, unit: str | None = None) -> None:
+    type_name = SSP_TYPE.get(type_name, type_name)
     e = etree.SubElement(parent, namespace_tag(type_name))
     if value is not None:
         e.set("value", str(int(value)) if type_name == "Integer" else

@@ -2,7 +2,10 @@
 
 Engines: libcosim, Ecos and the container (all hold inputs over a step) and,
 for first-order hold through the FMUs' input derivatives, the extrapolating
-Jacobi master of :mod:`pysim.drivetrain.extrapolating`.
+Jacobi master of :mod:`pysim.drivetrain.extrapolating`; on the FMI 3.0 FMUs
+(``build/fmi3/``) the event master of :mod:`pysim.drivetrain.events`, whose steps
+end at every event the gear pair reports (``fmi3-events``), and the same master
+with event mode off (``fmi3-hold``).
 
 For each engine and communication step ``Tm / n`` the study runs the case,
 integrates the reference at the engine's own communication points and
@@ -30,8 +33,9 @@ from pathlib import Path
 import numpy as np
 
 from pysim.drivetrain.cases import Case
-from pysim.drivetrain.drivetrain import SIGNALS, drivetrain_system, fmu_path
+from pysim.drivetrain.drivetrain import BUILD, SIGNALS, drivetrain_system, fmu_path
 from pysim.drivetrain.engines import RunResult, run
+from pysim.drivetrain.events import run_events
 from pysim.drivetrain.extrapolating import run_extrapolating
 from pysim.drivetrain.reference import SWITCH_SLACK, TWIST, I, simulate, stiffness_vec
 from pysim.drivetrain.runner import run_case
@@ -42,7 +46,13 @@ from pysim.system import SOLVERS
 #: Communication steps per mesh period of the full study (Tm/8 ... Tm/512).
 STEPS_PER_PERIOD = (8, 16, 32, 64, 128, 256, 512)
 #: The Jacobi master of :mod:`pysim.drivetrain.extrapolating`, with and without input derivatives.
-MASTERS = ("jacobi-extrapolating", "jacobi-hold")
+JACOBI_MASTERS = ("jacobi-extrapolating", "jacobi-hold")
+#: The FMI 3.0 master of :mod:`pysim.drivetrain.events`, with event mode and early return and without.
+EVENT_MASTERS = ("fmi3-events", "fmi3-hold")
+#: The masters written here (no engine).
+MASTERS = JACOBI_MASTERS + EVENT_MASTERS
+#: Where ``make fmu`` puts the FMI 3.0 FMUs.
+FMI3_BUILD = BUILD / "fmi3"
 #: The engines and masters of the convergence study by default.
 ENGINES_STUDIED = ("libcosim", "ecos", "container", "jacobi-extrapolating")
 #: Distance (fraction of Tm) from a stiffness switch under which a sample is left out of the mesh force error.
@@ -172,7 +182,10 @@ def convergence(case: Case, engines: Sequence[str], steps_per_period: Sequence[i
     for engine in engines:
         for n in steps_per_period:
             h = case.params.gear.mesh_period / n
-            if engine in MASTERS:
+            if engine in EVENT_MASTERS:
+                result, _ = run_events(drivetrain_system(case, solver, FMI3_BUILD), SIGNALS, h, stop,
+                                       events=engine == "fmi3-events")
+            elif engine in JACOBI_MASTERS:
                 result = run_extrapolating(drivetrain_system(case, solver), SIGNALS, h, stop,
                                            hold=engine == "jacobi-hold")
             else:
