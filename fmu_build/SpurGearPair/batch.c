@@ -16,7 +16,7 @@ static const fmi2ValueReference RECORD_INTEGERS[2] = {vr_nContact, vr_nGrazing};
 
 static fmi2Status read_record(fmi2Component c, SpurGearPeriod *record) {
     double r[6];
-    fmi2Integer k[2];
+    fmi2Integer k[2] = {0, 0};
     const fmi2Status real_status = fmi2GetReal(c, RECORD_REALS, 6, r);
     if (real_status > fmi2Warning) return real_status;
     const fmi2Status integer_status = fmi2GetInteger(c, RECORD_INTEGERS, 2, k);

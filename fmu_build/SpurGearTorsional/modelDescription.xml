@@ -17,6 +17,7 @@
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="fmi2Functions.c"/>
+      <File name="instance.c"/>
       <File name="cvode_driver.c"/>
       <File name="mesh.c"/>
       <File name="torsional.c"/>
@@ -41,6 +42,7 @@
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="fmi2Functions.c"/>
+      <File name="instance.c"/>
       <File name="cvode_driver.c"/>
       <File name="mesh.c"/>
       <File name="torsional.c"/>

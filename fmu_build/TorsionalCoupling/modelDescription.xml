@@ -17,6 +17,7 @@
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="fmi2Functions.c"/>
+      <File name="instance.c"/>
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>
@@ -36,6 +37,7 @@
     canNotUseMemoryManagementFunctions="true">
     <SourceFiles>
       <File name="fmi2Functions.c"/>
+      <File name="instance.c"/>
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>

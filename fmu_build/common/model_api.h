@@ -1,4 +1,4 @@
-/* The contract between the generic FMI 2.0 plumbing (fmu_build/common/) and a
+/* The contract between the generic FMI plumbing (fmu_build/common/: instance.c and the FMI 2.0 and 3.0 adapters) and a
  * model folder (fmu_build/<Model>/), in the shape of the Modelica Association's
  * Reference-FMUs: the plumbing owns the FMI entry points, the state machine,
  * the argument checks, value access through the model's variable table and
@@ -16,7 +16,6 @@
  * X-macro MODEL_FIELDS(FIELD) listing every member of the model data and
  * MODEL_PARTIALS (a sentence naming the available partial derivatives). */
 #include "config.h"
-#include "fmi2Functions.h"
 
 /* The model data: one struct, generated from the model's field list so that
  * the FMU-state serializer packs exactly these members and nothing else. */
@@ -171,14 +170,27 @@ void model_reset_step_diagnostics(ModelData *m);
 int model_get_output_derivative(const ModelData *m, unsigned vr, int order, double *value, char *msg, int len);
 #endif
 
+#ifdef MODEL_HAS_STEP_EVENTS
+/* A model whose config.h defines MODEL_HAS_STEP_EVENTS has events inside a
+ * Co-Simulation step (contact changes, stiffness switches) and serves FMI 3.0's
+ * early return: like model_do_step, but the step ends at the first event after
+ * the model's time and at or before time + h; *event = 1 when it stopped at
+ * one (the model's time is then the event's, its discrete state the one after
+ * the event), 0 when it reached time + h without meeting one. A step that
+ * meets no event is bit for bit model_do_step's. */
+int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len);
+#endif
+
 /* ------------------------------------------ optional non-FMI entry points */
 
 /* For a model's own exported functions beside the FMI ones (e.g.
- * SpurGearPair/batch.h), so they check and report like every FMI entry
- * point: fmi2OK if fmi2DoStep may be called on c now, else fmi2Error with
- * the message fmi2DoStep would log, under the name fn. */
-fmi2Status fmu_check_step_allowed(fmi2Component c, const char *fn);
-/* Logs "fn: message" (printf-style) as an error of instance c; fmi2Error. */
-fmi2Status fmu_refuse(fmi2Component c, const char *fn, const char *fmt, ...);
+ * SpurGearPair/batch.h, an FMI 2.0 extension), so they check and report like
+ * every FMI entry point; c is the FMI instance (fmi2Component), the result an
+ * FMI status (0 = OK, 3 = Error, as fmi2Status and fmi3Status): OK if
+ * DoStep may be called on c now, else Error with the message DoStep would
+ * log, under the name fn. */
+int fmu_check_step_allowed(void *c, const char *fn);
+/* Logs "fn: message" (printf-style) as an error of instance c; Error (3). */
+int fmu_refuse(void *c, const char *fn, const char *fmt, ...);
 
 #endif

@@ -1,0 +1,40 @@
+# The FMI 3.0 FMUs (issue 19): the same model code as the FMI 2.0 FMUs of mk/fmu.mk behind the FMI 3.0
+# adapter (fmu_build/common/fmi3Functions.c on common/instance.c), into build/fmi3/<Model>.fmu:
+# modelDescription.xml and sources/buildDescription.xml written by tools/write_fmi3.py from the model's
+# FMI 2.0 modelDescription.xml and its fmi3.json (one variable table, so the versions cannot drift),
+# binaries/x86_64-linux/<Model>.so and binaries/x86_64-windows/<Model>.dll built as mk/fmu.mk and
+# mk/win64.mk build theirs, the FMI 3.0 headers taken from fmpy's c-code folder at build time.
+
+FMI3_DIR := build/fmi3
+FMI3_MODELS := $(patsubst fmu_build/%/fmi3.json,%,$(wildcard fmu_build/*/fmi3.json))
+FMI3_FILES := $(FMI3_MODELS:%=$(FMI3_DIR)/%.fmu)
+FMI3_WRITER := tools/write_fmi3.py
+FMI3_HEADERS = $(addprefix $(CTEST_FMI_INCLUDE)/,fmi3Functions.h fmi3FunctionTypes.h fmi3PlatformTypes.h)
+# the FMI 2.0 headers and adapter are not part of an FMI 3.0 FMU's sources
+fmi3_common_headers = $(filter-out $(FMU_COMMON)/fmi2%,$(wildcard $(FMU_COMMON)/*.h))
+# the C files of the FMI 3.0 build as the written build description lists them (shell words: the
+# list exists only once the recipe's first lines ran): $(call fmi3_sources,Model)
+fmi3_sources = $$(sed 's|^|$(FMI3_DIR)/$(1).dir/sources/|' $(FMI3_DIR)/$(1).dir/sources.txt)
+
+fmu: $(FMI3_FILES)
+
+.SECONDEXPANSION:
+$(FMI3_DIR)/%.fmu: fmu_build/%/modelDescription.xml fmu_build/%/fmi3.json $(FMI3_WRITER) mk/fmi3.mk $(STAMP) \
+             $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/*) \
+             $$(FMU_COMMON_FILES) $$(FMU_SHARED_FILES) \
+             $$(SUNDIALS_STATIC) $$(call portm_sundials,win64) $$(call portm_lib,win64) $$(PORTM_HEADER)
+	@rm -rf $(FMI3_DIR)/$*.dir && mkdir -p $(FMI3_DIR)/$*.dir/binaries/x86_64-linux \
+	  $(FMI3_DIR)/$*.dir/binaries/x86_64-windows $(FMI3_DIR)/$*.dir/sources $(FMI3_DIR)/$*.dir/documentation
+	$(PY) $(FMI3_WRITER) fmu_build/$* $(FMI3_DIR)/$*.dir $(wildcard $(FMU_SHARED)/*.c)
+	cp fmu_build/$*/*.h $(fmi3_common_headers) $(FMU_SHARED_FILES) $(FMI3_HEADERS) $(FMI3_DIR)/$*.dir/sources/
+	for f in $$(cat $(FMI3_DIR)/$*.dir/sources.txt); do \
+	  for d in fmu_build/$* $(FMU_COMMON) $(FMU_SHARED); do [ -f $$d/$$f ] && cp $$d/$$f $(FMI3_DIR)/$*.dir/sources/ && break; done; \
+	  [ -f $(FMI3_DIR)/$*.dir/sources/$$f ] || { echo "$$f: not found"; exit 1; }; done
+	gcc $(FMU_CFLAGS) $(FMU_OPTFLAGS) -I$(FMI3_DIR)/$*.dir/sources -shared -o $(FMI3_DIR)/$*.dir/binaries/x86_64-linux/$*.so \
+	  $(call fmi3_sources,$*) -Wl,--exclude-libs,ALL -Wl,--no-undefined $(SUNDIALS_STATIC) -lm
+	$(CC_win64) $(FMU_WIN64_CFLAGS) $(FMU_OPTFLAGS) -I$(FMI3_DIR)/$*.dir/sources -shared \
+	  -o $(FMI3_DIR)/$*.dir/binaries/x86_64-windows/$*.dll \
+	  $(call fmi3_sources,$*) $(FMU_WIN64_LDFLAGS) $(call portm_sundials,win64) $(call portm_lib,win64)
+	cp fmu_build/$*/documentation/* $(FMI3_DIR)/$*.dir/documentation/
+	cd $(FMI3_DIR)/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation
+	@echo "built $@"
