@@ -24,9 +24,11 @@ def run(args: argparse.Namespace) -> int:
         print("\n".join(lines))
         return 0
     t0 = time.perf_counter()
-    rows = convergence(case, args.engines, STEPS_PER_PERIOD, args.out / "work", args.solver, args.periods)
+    rows = convergence(case, args.engines, STEPS_PER_PERIOD, args.out / "work", args.solver, args.periods,
+                       args.fmi)
     table = markdown_table(rows)
-    stem = f"convergence_{args.solver}" if args.case == "periodic" else f"convergence_{args.case}_{args.solver}"
+    stem = "_".join(["convergence"] + ([args.case] if args.case != "periodic" else [])
+                    + (["fmi3"] if args.fmi == "3.0" else []) + [args.solver])
     (args.out / f"{stem}.md").write_text(table + "\n")
     (args.out / f"{stem}.json").write_text(json.dumps([asdict(r) for r in rows], indent=1))
     print(table)

@@ -200,6 +200,8 @@ def _other_commands(sub) -> None:
     p.add_argument("--periods", type=positive_int, default=8, help="horizon in mesh periods")
     p.add_argument("--case", choices=sorted(CASES), default="periodic",
                    help="drivetrain case (the table of docs/drivetrain.md: periodic)")
+    p.add_argument("--fmi", choices=("2.0", "3.0"), default="2.0",
+                   help="FMI version of the FMUs the engines load (build/ or build/fmi3/)")
     p.add_argument("--cost", action="store_true", help="only measure SpurGearTorsional's cost per step per engine")
 
     p = _command(sub, "drivetrain-init", "drivetrain_init",

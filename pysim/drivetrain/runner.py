@@ -12,20 +12,20 @@ from collections.abc import Callable
 from pathlib import Path
 
 from pysim.drivetrain.cases import Case
-from pysim.drivetrain.drivetrain import SIGNALS, drivetrain_system
+from pysim.drivetrain.drivetrain import BUILD, SIGNALS, drivetrain_system
 from pysim.drivetrain.engines import RunResult, run, signal_key
 from pysim.drivetrain.ssp import SspPackage, write_ssp
 
 
-def write_package(case: Case, directory: Path, solver: str = "exact") -> SspPackage:
-    """The case's SSP package in ``directory``."""
-    return write_ssp(drivetrain_system(case, solver), directory)
+def write_package(case: Case, directory: Path, solver: str = "exact", build: Path = BUILD) -> SspPackage:
+    """The case's SSP package in ``directory``, with the FMUs of ``build`` (``build/fmi3``: the FMI 3.0 ones)."""
+    return write_ssp(drivetrain_system(case, solver, build), directory)
 
 
 def run_case(case: Case, engine: str, step: float, stop: float, directory: Path, solver: str = "exact",
-             progress: Callable[[float], None] | None = None) -> RunResult:
-    """Run ``case`` on ``engine`` with communication step ``step`` up to ``stop`` (s)."""
-    package = write_package(case, directory, solver)
+             progress: Callable[[float], None] | None = None, build: Path = BUILD) -> RunResult:
+    """Run ``case`` on ``engine`` with communication step ``step`` up to ``stop`` (s), FMUs from ``build``."""
+    package = write_package(case, directory, solver, build)
     return run(engine, package, SIGNALS, step, stop, progress)
 
 

@@ -174,8 +174,12 @@ def compare(case: Case, result: RunResult, solver: str, steps_per_period: int) -
 
 
 def convergence(case: Case, engines: Sequence[str], steps_per_period: Sequence[int], workdir: Path,
-                solver: str = "exact", mesh_periods: int | None = None) -> list[ErrorRow]:
-    """Error rows for every engine and step count."""
+                solver: str = "exact", mesh_periods: int | None = None, fmi: str = "2.0") -> list[ErrorRow]:
+    """Error rows for every engine and step count; the engines load the FMI ``fmi`` FMUs ("2.0" or "3.0";
+    the masters use their own: the Jacobi masters FMI 2.0, the event masters FMI 3.0)."""
+    if fmi not in ("2.0", "3.0"):
+        raise ValueError(f"fmi = {fmi!r} is not allowed: 2.0 or 3.0")
+    build = FMI3_BUILD if fmi == "3.0" else BUILD
     rows = []
     periods = mesh_periods or case.mesh_periods
     stop = periods * case.params.gear.mesh_period
@@ -189,7 +193,7 @@ def convergence(case: Case, engines: Sequence[str], steps_per_period: Sequence[i
                 result = run_extrapolating(drivetrain_system(case, solver), SIGNALS, h, stop,
                                            hold=engine == "jacobi-hold")
             else:
-                result = run_case(case, engine, h, stop, workdir / f"{engine}_{n}", solver)
+                result = run_case(case, engine, h, stop, workdir / f"{engine}_{n}", solver, build=build)
             rows.append(compare(case, result, solver, n))
     return rows
 
