@@ -24,6 +24,8 @@
 #define MODEL_HAS_RANGE_CHECKS
 /* Xmin, Xmax, tanLog's step and the step Jacobian are over the last doStep */
 #define MODEL_HAS_STEP_DIAGNOSTICS
+/* a Co-Simulation step can stop at its first contact change or stiffness switch (FMI 3.0 early return) */
+#define MODEL_HAS_STEP_EVENTS
 #define MODEL_PARTIALS "unknowns are der(X), der(V), k, f, Fmesh; knowns X, V"
 /* |X|, |V| beyond this: outside the range on which the solvers were
  * measured to be right; a step whose state leaves it (an unbounded,

@@ -93,7 +93,8 @@ int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_
     s->problem.rtol = m->rtol;
     s->problem.atol = m->atol;
 
-    while (gear_before(m, n_end, offset_end)) {
+    int stopped = 0; /* at a contact change, with problem.stop_at_change */
+    while (!stopped && gear_before(m, n_end, offset_end)) {
         const double o_stop = gear_begin_piece(m, n_end, offset_end), o0 = m->offset;
         s->level = m->level;
         s->region = m->contact;
@@ -115,8 +116,10 @@ int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_
         log_growth += log(norm);
         tx = ux / norm;
         tv = uv / norm;
-        if (gear_state_escaped(m, o_stop, x[0], x[1], msg, len)) return MODEL_STEP_DISCARD;
-        gear_end_piece(m, o_stop);
+        const double o_end = s->problem.stop_at_change ? cvode_driver_piece_end(s->driver) : o_stop;
+        stopped = o_end < o_stop;
+        if (gear_state_escaped(m, o_end, x[0], x[1], msg, len)) return MODEL_STEP_DISCARD;
+        gear_end_piece(m, o_end);
     }
     m->level = gear_level_at(m, m->offset);
     m->X = x[0];
@@ -126,3 +129,5 @@ int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_
     m->tan_log = log_growth;
     return 0;
 }
+
+void gear_cvode_stop_at_contact(GearCvode *s, int on) { s->problem.stop_at_change = on; }

@@ -532,7 +532,8 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
     const int64_t periods = n_end - m->period_index + 1;
     long long budget = 100000LL + 20000LL * (periods > 0 ? periods : 1);
 
-    while (gear_before(m, n_end, offset_end)) {
+    int stopped = 0; /* at a contact change, with s->stop_at_crossing */
+    while (!stopped && gear_before(m, n_end, offset_end)) {
         const double o_stop = gear_begin_piece(m, n_end, offset_end);
         const double o_begin = m->offset;
         double o = o_begin;
@@ -547,6 +548,10 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             const int crossed = search_crossing(&w, &p);
             if (crossed >= 0) {
                 o = take_crossing(&w, &p, &p.bd[crossed]);
+                if (s->stop_at_crossing && o < o_stop) {
+                    stopped = 1;
+                    break;
+                }
                 continue;
             }
             /* a whole level that the certified step covers (H > min_step, so the
@@ -555,8 +560,9 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             const double step = step_size(&w, &p);
             o = F && step >= p.H ? take_level(&w, F) : take_step(&w, &p, step, o_stop);
         }
-        if (gear_state_escaped(m, o_stop, w.y.x, w.y.v, msg, len)) return MODEL_STEP_DISCARD;
-        gear_end_piece(m, o_stop);
+        const double o_end = stopped ? o : o_stop;
+        if (gear_state_escaped(m, o_end, w.y.x, w.y.v, msg, len)) return MODEL_STEP_DISCARD;
+        gear_end_piece(m, o_end);
     }
     m->level = gear_level_at(m, m->offset);
     m->X = w.y.x;

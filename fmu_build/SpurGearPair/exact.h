@@ -33,6 +33,9 @@ typedef struct {
 typedef struct {
     LinearPiece piece[MESH_LEVELS_MAX][3]; /* [stiffness level][region + 1] */
     LevelFlow level[MESH_LEVELS_MAX][3];   /* [stiffness level][region + 1] */
+    /* FMI 3.0 early return (model_do_step_until_event): exact_advance ends the step at the
+     * first contact change, with the model's time there */
+    int stop_at_crossing;
 } ExactSolver;
 
 /* The pieces' coefficients and the whole-level flows for the model's

@@ -71,5 +71,7 @@ typedef struct GearCvode GearCvode;
 GearCvode *gear_cvode_create(char *msg, int len);
 void gear_cvode_free(GearCvode *s);
 int gear_cvode_advance(GearCvode *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len);
+/* FMI 3.0 early return: gear_cvode_advance ends the step at the first contact change (on = 1). */
+void gear_cvode_stop_at_contact(GearCvode *s, int on);
 
 #endif

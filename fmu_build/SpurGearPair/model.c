@@ -387,4 +387,25 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     return gear_cvode_advance(w->cvode, m, n_end, offset_end, msg, len);
 }
 
+/* FMI 3.0 early return: a stiffness switch before the step's end ends the step there (the mesh
+ * clock lands a step on a switch exactly), and the solvers stop at the first contact change. */
+int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len) {
+    GearWork *w = work;
+    *event = 0;
+    if (!(h <= gear_step_size_max(m))) return model_do_step(m, work, h, msg, len); /* its refusal */
+    const double to_switch = gear_next_switch(m, m->offset) - m->offset;
+    const int at_switch = to_switch > 0.0 && to_switch < h;
+    const double h_event = at_switch ? to_switch : h;
+    int64_t n_end;
+    double offset_end;
+    gear_step_end(m, h_event, &n_end, &offset_end);
+    w->exact.stop_at_crossing = 1;
+    if (w->cvode) gear_cvode_stop_at_contact(w->cvode, 1);
+    const int result = model_do_step(m, work, h_event, msg, len);
+    w->exact.stop_at_crossing = 0;
+    if (w->cvode) gear_cvode_stop_at_contact(w->cvode, 0);
+    if (result == MODEL_STEP_OK) *event = at_switch || m->period_index != n_end || m->offset != offset_end;
+    return result;
+}
+
 void model_reset_step_diagnostics(ModelData *m) { gear_reset_step_diagnostics(m); }

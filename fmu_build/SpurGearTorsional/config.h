@@ -17,6 +17,8 @@
 #define N_STATES 4
 /* contact x = +-bh; with meshClock = 1 also the pinion angle at the current level's upper and lower switch */
 #define N_EVENT_INDICATORS 4
+/* a Co-Simulation step can stop at its first contact change or stiffness switch (FMI 3.0 early return) */
+#define MODEL_HAS_STEP_EVENTS
 #define MODEL_PARTIALS "none"
 /* the model takes first-order input derivatives (fmi2SetRealInputDerivatives) */
 #define MODEL_HAS_INPUT_DERIVATIVES 1

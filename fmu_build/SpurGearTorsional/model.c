@@ -3,6 +3,7 @@
  * Co-Simulation step's checks. The equations are in torsional.c, the mesh
  * mode's integrators in mesh_exact.c and mesh_cvode.c, the step over the
  * pieces in tors_step.c. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -432,4 +433,43 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
         return 1;
     }
     return tors_advance(m, m->solver == SOLVER_CVODE ? w->cvode : NULL, w->angle, h, msg, len);
+}
+
+/* FMI 3.0 early return: with the time clock a stiffness switch before the step's end ends the step
+ * there (the mesh clock lands a step on a switch exactly); a contact change ends it at the first
+ * change, found by bisection on the step length (the number of contact changes grows with the step
+ * length) down to the clock's resolution, so the step ends just after the change. A step with
+ * neither is model_do_step's, bit for bit. */
+int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len) {
+    *event = 0;
+    double h_event = h;
+    int at_switch = 0;
+    if (!tors_angle_clock(m) && h <= tors_step_size_max(m)) {
+        const double to_switch = mesh_level_end(&m->schedule, tors_period(m), tors_level_at(m, m->offset)) - m->offset;
+        if (to_switch > 0.0 && to_switch < h) h_event = to_switch, at_switch = 1;
+    }
+    ModelData trial = *m;
+    const int result = model_do_step(&trial, work, h_event, msg, len);
+    if (result != MODEL_STEP_OK || trial.n_contact == m->n_contact) {
+        *m = trial;
+        *event = result == MODEL_STEP_OK && at_switch;
+        return result;
+    }
+    const double resolution = 16.0 * DBL_EPSILON * fmax(fabs(model_get_time(m)), tors_period(m));
+    double lo = 0.0, hi = h_event;
+    while (hi - lo > resolution) {
+        const double mid = 0.5 * (lo + hi);
+        if (!(mid > lo && mid < hi)) break;
+        ModelData probe = *m;
+        char why[400];
+        if (model_do_step(&probe, work, mid, why, sizeof why) == MODEL_STEP_OK && probe.n_contact != m->n_contact) {
+            hi = mid;
+            trial = probe;
+        } else {
+            lo = mid;
+        }
+    }
+    *m = trial;
+    *event = 1;
+    return MODEL_STEP_OK;
 }

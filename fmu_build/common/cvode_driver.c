@@ -24,6 +24,11 @@ int cvode_driver_piece(CvodeDriver *d, const CvodeProblem *p, void *model, doubl
     return 1;
 }
 
+double cvode_driver_piece_end(const CvodeDriver *d) {
+    (void)d;
+    return 0.0;
+}
+
 #else
 
 #include <cvode/cvode.h>
@@ -46,6 +51,7 @@ struct CvodeDriver {
     /* the piece being integrated */
     const CvodeProblem *p;
     void *model;
+    double t_end; /* where the last piece ended (before t1 only with stop_at_change) */
     char error[256];
 };
 
@@ -193,15 +199,20 @@ int cvode_driver_piece(CvodeDriver *d, const CvodeProblem *p, void *model, doubl
         /* a root a few ulps before the piece's end leaves nothing to integrate
          * (CVODE would refuse a tout that close to t0) */
         if (t1 - t <= 8.0 * DBL_EPSILON * fmax(fabs(t1), 1.0)) t = t1;
-        if (p->after_return(model, t, y, at_root ? d->found : NULL) && t < t1 && restart(d, t, t1, msg, len)) {
+        const int changed = p->after_return(model, t, y, at_root ? d->found : NULL);
+        if (changed && t < t1 && p->stop_at_change) break; /* the piece ends at the change */
+        if (changed && t < t1 && restart(d, t, t1, msg, len)) {
             *t_fail = t;
             return 1;
         }
     }
+    d->t_end = t;
     for (int i = 0; i < n; i++) x[i] = y[i];
     if (phi)
         for (int i = 0; i < n * n; i++) phi[i] = y[n + i];
     return 0;
 }
+
+double cvode_driver_piece_end(const CvodeDriver *d) { return d->t_end; }
 
 #endif

@@ -27,6 +27,9 @@ typedef struct {
      * root, NULL at the piece's end): returns 1 if the frozen discrete state
      * changed, so the integrator restarts at t */
     int (*after_return)(void *model, double t, const double *x, const int *found);
+    /* FMI 3.0 early return: the piece ends at the first return after which after_return
+     * reported a change (cvode_driver_piece_end says where) */
+    int stop_at_change;
 } CvodeProblem;
 
 typedef struct CvodeDriver CvodeDriver;
@@ -41,5 +44,8 @@ void cvode_driver_free(CvodeDriver *d);
  * *t_fail. */
 int cvode_driver_piece(CvodeDriver *d, const CvodeProblem *p, void *model, double t0, double t1, double *x,
                        double *phi, double *t_fail, char *msg, int len);
+/* Where the last successful cvode_driver_piece ended: t1, or with the problem's
+ * stop_at_change the first discrete change before it. */
+double cvode_driver_piece_end(const CvodeDriver *d);
 
 #endif
