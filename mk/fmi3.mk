@@ -38,3 +38,45 @@ $(FMI3_DIR)/%.fmu: fmu_build/%/modelDescription.xml fmu_build/%/fmi3.json $(FMI3
 	cp fmu_build/$*/documentation/* $(FMI3_DIR)/$*.dir/documentation/
 	cd $(FMI3_DIR)/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation
 	@echo "built $@"
+
+# The FMI 3.0 importer check (tests/c/fmi3_check.c) on every FMI 3.0 FMU: natively with FMI3_CHECK_SEEDS
+# fuzz sequences, under valgrind and with an ASan/UBSan build of the FMU's FMI 3.0 sources (both with
+# FMI3_CHECK_SANITIZED_SEEDS), as mk/ctest.mk does for FMI 2.0; part of make test.
+FMI3_CHECK_DIR := build/fmi3check
+FMI3_CHECK_SEEDS := 2000
+FMI3_CHECK_SANITIZED_SEEDS := 100
+FMI3_CHECK_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror
+
+$(FMI3_CHECK_DIR)/fmi3_check: tests/c/fmi3_check.c $(STAMP)
+	@mkdir -p $(@D)
+	gcc $(FMI3_CHECK_CFLAGS) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $< -ldl -lm
+
+$(FMI3_CHECK_DIR)/fmi3_check-asan: tests/c/fmi3_check.c $(STAMP)
+	@mkdir -p $(@D)
+	gcc $(FMI3_CHECK_CFLAGS) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $< -ldl -lm
+
+$(FMI3_CHECK_DIR)/%.args: $(FMI3_DIR)/%.fmu tests/c/write_fmi3_args.py
+	@mkdir -p $(@D)
+	$(PY) tests/c/write_fmi3_args.py $< $@
+
+# the FMU's FMI 3.0 sources built with ASan and UBSan, SUNDIALS linked statically as in the FMU
+$(FMI3_CHECK_DIR)/%-asan.so: $(FMI3_DIR)/%.fmu
+	@mkdir -p $(@D)
+	gcc $(CTEST_FMU_CFLAGS) -O1 -g $(CTEST_SANITIZE) -I$(FMI3_DIR)/$*.dir/sources -shared -o $@ \
+	  $(call fmi3_sources,$*) -Wl,--exclude-libs,ALL $(SUNDIALS_STATIC) -lm
+
+.PHONY: fmi3-check
+fmi3-check: $(FMI3_FILES) $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_CHECK_DIR)/fmi3_check-asan \
+  $(FMI3_MODELS:%=$(FMI3_CHECK_DIR)/%.args) $(FMI3_MODELS:%=$(FMI3_CHECK_DIR)/%-asan.so)
+	@set -e; for m in $(FMI3_MODELS); do args=$$(cat $(FMI3_CHECK_DIR)/$$m.args); \
+	  echo "== fmi3-check $$m: native"; \
+	  eval $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_DIR)/$$m.dir/binaries/x86_64-linux/$$m.so \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	  echo "== fmi3-check $$m: valgrind"; \
+	  eval $(VALGRIND) $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_DIR)/$$m.dir/binaries/x86_64-linux/$$m.so \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	  echo "== fmi3-check $$m: ASan/UBSan"; \
+	  eval $(CTEST_SANITIZER_ENV) $(FMI3_CHECK_DIR)/fmi3_check-asan $(FMI3_CHECK_DIR)/$$m-asan.so \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	done
+TEST_PREREQUISITES += fmi3-check
