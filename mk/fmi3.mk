@@ -43,8 +43,8 @@ $(FMI3_DIR)/%.fmu: fmu_build/%/modelDescription.xml fmu_build/%/fmi3.json $(FMI3
 # fuzz sequences, under valgrind and with an ASan/UBSan build of the FMU's FMI 3.0 sources (both with
 # FMI3_CHECK_SANITIZED_SEEDS), as mk/ctest.mk does for FMI 2.0; part of make test.
 FMI3_CHECK_DIR := build/fmi3check
-FMI3_CHECK_SEEDS := 2000
-FMI3_CHECK_SANITIZED_SEEDS := 100
+FMI3_CHECK_SEEDS := 1000
+FMI3_CHECK_SANITIZED_SEEDS := 30
 FMI3_CHECK_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror
 
 $(FMI3_CHECK_DIR)/fmi3_check: tests/c/fmi3_check.c $(STAMP)

@@ -174,10 +174,11 @@ int model_get_output_derivative(const ModelData *m, unsigned vr, int order, doub
 /* A model whose config.h defines MODEL_HAS_STEP_EVENTS has events inside a
  * Co-Simulation step (contact changes, stiffness switches) and serves FMI 3.0's
  * early return: like model_do_step, but the step ends at the first event after
- * the model's time and at or before time + h; *event = 1 when it stopped at
- * one (the model's time is then the event's, its discrete state the one after
- * the event), 0 when it reached time + h without meeting one. A step that
- * meets no event is bit for bit model_do_step's. */
+ * the model's time and before time + h; *event = 1 when it stopped at one
+ * (the model's time is then the event's, its discrete state the one after the
+ * event), 0 when it reached time + h (an event exactly there is handled inside
+ * the step, as model_do_step does). A step that meets no event is bit for bit
+ * model_do_step's. */
 int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len);
 #endif
 
