@@ -66,6 +66,15 @@ def test_orbit_is_bit_identical(solver):
     assert (o3.x_min, o3.x_max, o3.lle, o3.contact_changes) == (o2.x_min, o2.x_max, o2.lle, o2.contact_changes)
 
 
+def test_fmpy_model_exchange_is_bit_identical():
+    """``--solver fmpy-me``: fmpy's CVode over the FMI 3.0 Model Exchange interface (event indicators, time
+    events at the switches) gives the FMI 2.0 run's Poincaré points bit for bit."""
+    system = GearSystem(GearParams(Omega=1.3), SolverSettings("fmpy-me", 1e-10))
+    o2, o3 = (integrate_orbit(s, OrbitSettings(10, 16), 0.0, 0.0) for s in _both(system))
+    np.testing.assert_array_equal(o3.poincare, o2.poincare)
+    assert np.abs(o2.poincare).max() > 0.5  # a real orbit through the contacts, not the rest state
+
+
 def test_orbit_with_a_stiffness_profile_is_bit_identical():
     """kLevel and levelFraction reach the FMI 3.0 arrays: the 5-level profile gives the FMI 2.0 doubles."""
     levels = StiffnessLevels((0.2, 0.25, 0.15, 0.3, 0.1), (1.1, 0.8, 1.3, 0.9, 1.0))
