@@ -73,8 +73,9 @@ def test_event_master_stops_at_every_stiffness_switch_and_approaches_the_referen
     row = compare(case, result, "exact", 16)
     held = compare(case, run_events(drivetrain_system(case, build=FMI3_BUILD), SIGNALS, h, stop, events=False)[0],
                    "exact", 16)
-    assert row.w1 < 0.05 and row.w2 < 0.04 and row.Fmesh < 60.0, row  # measured: see docs/drivetrain.md
-    assert row.w1 < 1.2 * held.w1, (row, held)
+    # measured (4 periods, Tm/16): w1 0.0430 rad/s, w2 0.0270 rad/s, Fmesh 50.2 N; held inputs w1 0.0438
+    assert row.w1 < 0.047 and row.w2 < 0.030 and row.Fmesh < 55.0, row
+    assert row.w1 < 1.05 * held.w1, (row, held)  # ending steps at the switches costs no accuracy
 
 
 def test_event_master_sees_the_reference_contact_changes_of_the_startup():
