@@ -404,7 +404,11 @@ int model_do_step_until_event(ModelData *m, void *work, double h, int *event, ch
     const int result = model_do_step(m, work, h_event, msg, len);
     w->exact.stop_at_crossing = 0;
     if (w->cvode) gear_cvode_stop_at_contact(w->cvode, 0);
-    if (result == MODEL_STEP_OK) *event = at_switch || m->period_index != n_end || m->offset != offset_end;
+    if (result != MODEL_STEP_OK) return result;
+    if (at_switch || m->period_index != n_end || m->offset != offset_end)
+        *event = MODEL_EVENT_EARLY;
+    else if (m->schedule.n > 1 && mesh_level_start(&m->schedule, gear_period(m), m->level) == m->offset)
+        *event = MODEL_EVENT_AT_END; /* the step ended on a switch */
     return result;
 }
 

@@ -452,7 +452,11 @@ int model_do_step_until_event(ModelData *m, void *work, double h, int *event, ch
     const int result = model_do_step(&trial, work, h_event, msg, len);
     if (result != MODEL_STEP_OK || trial.n_contact == m->n_contact) {
         *m = trial;
-        *event = result == MODEL_STEP_OK && at_switch;
+        if (result == MODEL_STEP_OK && at_switch)
+            *event = MODEL_EVENT_EARLY;
+        else if (result == MODEL_STEP_OK && !tors_angle_clock(m) && m->schedule.n > 1 &&
+                 mesh_level_start(&m->schedule, tors_period(m), tors_level_at(m, m->offset)) == m->offset)
+            *event = MODEL_EVENT_AT_END; /* the step ended on a switch */
         return result;
     }
     const double resolution = 16.0 * DBL_EPSILON * fmax(fabs(model_get_time(m)), tors_period(m));
@@ -470,6 +474,6 @@ int model_do_step_until_event(ModelData *m, void *work, double h, int *event, ch
         }
     }
     *m = trial;
-    *event = 1;
+    *event = MODEL_EVENT_EARLY;
     return MODEL_STEP_OK;
 }

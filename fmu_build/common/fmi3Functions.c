@@ -710,7 +710,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 currentCommunicationPoint, fmi
     const double now = model_get_time(&inst->m);
     *eventHandlingNeeded = event ? fmi3True : fmi3False;
     *terminateSimulation = status == FMU_DISCARD ? fmi3True : fmi3False;
-    *earlyReturn = event && now < currentCommunicationPoint + communicationStepSize ? fmi3True : fmi3False;
+    *earlyReturn = event == MODEL_EVENT_EARLY ? fmi3True : fmi3False;
     *lastSuccessfulTime = now;
     return (fmi3Status)status;
 }

@@ -166,7 +166,8 @@ FmuStatus inst_get_output_derivatives(Instance *c, const char *fn, const unsigne
 /* Advances by h from the model's time t. stop_at_event (FMI 3.0 early
  * return): the step ends at the first event inside it (a contact change, a
  * stiffness switch; models that define MODEL_HAS_STEP_EVENTS), *event then
- * tells whether it stopped at one (the model's time is the event's). */
+ * tells whether it stopped at one (MODEL_EVENT_EARLY: the model's time is the
+ * event's) or an event lies exactly at its end (MODEL_EVENT_AT_END). */
 FmuStatus inst_do_step(Instance *c, const char *fn, double t, double h, int stop_at_event, int *event);
 
 #endif

@@ -118,6 +118,8 @@ double mesh_level_end(const MeshSchedule *s, double T, int level) {
     return level + 1 >= s->n ? T : s->start[level + 1] * T;
 }
 
+double mesh_level_start(const MeshSchedule *s, double T, int level) { return s->start[level] * T; }
+
 /* --------------------------------------------------------------- angle clock */
 
 int mesh_phase_level(const MeshSchedule *s, double fraction) { return mesh_level_at(s, 1.0, fraction); }

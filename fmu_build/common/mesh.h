@@ -76,6 +76,8 @@ const char *mesh_schedule_mismatch(const MeshSchedule *s, int n, const double *v
 int mesh_level_at(const MeshSchedule *s, double T, double offset);
 /* The offset where level i ends, start[i + 1] T (T for the last level). */
 double mesh_level_end(const MeshSchedule *s, double T, int level);
+/* The offset where level i starts, start[i] T; a switch when the schedule has more than one level. */
+double mesh_level_start(const MeshSchedule *s, double T, int level);
 
 /* ---------------------------------------- the angle clock (mesh phase in turns)
  *

@@ -170,15 +170,17 @@ void model_reset_step_diagnostics(ModelData *m);
 int model_get_output_derivative(const ModelData *m, unsigned vr, int order, double *value, char *msg, int len);
 #endif
 
+/* What model_do_step_until_event reports in *event (below). */
+enum { MODEL_EVENT_EARLY = 1, MODEL_EVENT_AT_END = 2 };
 #ifdef MODEL_HAS_STEP_EVENTS
 /* A model whose config.h defines MODEL_HAS_STEP_EVENTS has events inside a
  * Co-Simulation step (contact changes, stiffness switches) and serves FMI 3.0's
  * early return: like model_do_step, but the step ends at the first event after
- * the model's time and before time + h; *event = 1 when it stopped at one
- * (the model's time is then the event's, its discrete state the one after the
- * event), 0 when it reached time + h (an event exactly there is handled inside
- * the step, as model_do_step does). A step that meets no event is bit for bit
- * model_do_step's. */
+ * the model's time and before time + h; *event = MODEL_EVENT_EARLY when it
+ * stopped at one (the model's time is then the event's, its discrete state the
+ * one after the event), MODEL_EVENT_AT_END when it reached time + h and an event
+ * (a stiffness switch) lies exactly there, else 0. A step that meets no event
+ * before its end is bit for bit model_do_step's. */
 int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len);
 #endif
 
