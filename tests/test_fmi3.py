@@ -237,3 +237,31 @@ def test_arrays_equal_fmi2_scalars():
     finally:
         s.close()
         shutil.rmtree(d, ignore_errors=True)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_every_fmi2_variable_kept(model):
+    """Every FMI 2.0 variable is in the FMI 3.0 description with its name, value reference, unit,
+    min, max and start (Real -> Float64, Integer -> Int32), or is an element of an FMI 3.0 array
+    whose value reference is its first element's, in order."""
+    md2 = read_model_description(str(ROOT / "build" / f"{model}.fmu"))
+    md3 = read_model_description(str(fmu3(model)))
+    by_vr3 = {v.valueReference: v for v in md3.modelVariables}
+    arrays = {v.valueReference: v for v in md3.modelVariables if v.dimensions}
+    element_of = {}
+    for vr, a in arrays.items():
+        n = int(np.prod([int(d.start) for d in a.dimensions]))
+        for k in range(n):
+            element_of[vr + k] = (a, k)
+    for v in md2.modelVariables:
+        if v.valueReference in element_of and element_of[v.valueReference][0].name != v.name:
+            a, k = element_of[v.valueReference]
+            assert (a.unit, a.min, a.max) == (v.unit, v.min, v.max), v.name
+            if v.start is not None:
+                assert float(a.start.split()[k]) == float(v.start), v.name
+            continue
+        w = by_vr3[v.valueReference]
+        assert w.name == v.name
+        assert w.type == {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean"}[v.type]
+        assert (w.causality, w.variability, w.unit, w.min, w.max) == (v.causality, v.variability, v.unit, v.min, v.max)
+        assert (w.start is None) == (v.start is None) and (v.start is None or float(w.start) == float(v.start))
