@@ -105,3 +105,15 @@ def check_curve(system: GearSystem, curve: Curve, seconds) -> list[CurveCheck]:
         found = one_parameter_event(system, curve, orbit)
         checks.append(CurveCheck(float(second), orbit.value(first), found, abs(found - orbit.value(first))))
     return checks
+
+
+def check_points(system: GearSystem, curve: Curve, span: tuple[float, float]) -> list[CurveCheck]:
+    """:class:`CurveCheck` at every computed point of the curve whose second parameter lies in ``span``."""
+    first, second = curve.spec.params
+    lo, hi = sorted(span)
+    checks = []
+    for orbit in curve.points:
+        if lo <= orbit.value(second) <= hi:
+            found = one_parameter_event(system, curve, orbit)
+            checks.append(CurveCheck(orbit.value(second), orbit.value(first), found, abs(found - orbit.value(first))))
+    return checks

@@ -109,10 +109,37 @@ class Curve:
         return np.array([[p.value(self.spec.params[0]), p.value(self.spec.params[1])] for p in self.points])
 
 
+@dataclass(frozen=True)
+class CurveStart:
+    """Where a curve starts: a point near it, e.g. a one-parameter continuation event.
+
+    Attributes
+    ----------
+    x : (float, float)
+        ``(X, V)`` of the orbit at ``tau = 0``.
+    values : (float, float)
+        The two parameters there (the second is held while the point is corrected onto the curve).
+    origin : str
+        What the point is, in words (recorded on the curve).
+    """
+
+    x: tuple[float, float]
+    values: tuple[float, float]
+    origin: str = ""
+
+    @classmethod
+    def from_orbit(cls, orbit: PeriodicOrbit, params: tuple[str, str], origin: str = "") -> "CurveStart":
+        return cls((float(orbit.fixed_point[0]), float(orbit.fixed_point[1])),
+                   (float(orbit.value(params[0])), float(orbit.value(params[1]))), origin)
+
+    def vector(self, spec: CurveSpec) -> np.ndarray:
+        """Unknowns ``(X, V, q1, q2)`` for a curve of ``spec``."""
+        return np.array([*self.x, self.values[0] / spec.scales[0], self.values[1] / spec.scales[1]])
+
+
 def start_vector(orbit: PeriodicOrbit, spec: CurveSpec) -> np.ndarray:
-    """Unknowns ``(X, V, q1, q2)`` of an orbit (e.g. a one-parameter event's) for a curve of ``spec``."""
-    return np.array([*orbit.fixed_point, orbit.value(spec.params[0]) / spec.scales[0],
-                     orbit.value(spec.params[1]) / spec.scales[1]])
+    """Unknowns ``(X, V, q1, q2)`` of an orbit (e.g. a curve point) for a curve of ``spec``."""
+    return CurveStart.from_orbit(orbit, spec.params).vector(spec)
 
 
 def solve_at(problem: CurveProblem, u_guess: np.ndarray, fixed: int) -> Solution:
@@ -207,9 +234,9 @@ def _half(problem: CurveProblem, start: Solution, tangent: np.ndarray, box: np.n
     return points, changes, CurveStop.STEP_LIMIT
 
 
-def follow_curve(system: GearSystem, spec: CurveSpec, orbit: PeriodicOrbit, box: tuple[tuple[float, float], ...],
-                 settings: CurveSettings = CurveSettings(), *, jacobian: str = "auto", origin: str = "",
-                 directions: tuple[int, ...] = (1, -1)) -> Curve:
+def follow_curve(system: GearSystem, spec: CurveSpec, start: CurveStart | PeriodicOrbit,
+                 box: tuple[tuple[float, float], ...], settings: CurveSettings = CurveSettings(), *,
+                 jacobian: str = "auto", directions: tuple[int, ...] = (1, -1)) -> Curve:
     """Follow the curve of ``spec`` through (near) ``orbit`` within ``box``.
 
     Parameters
@@ -217,7 +244,7 @@ def follow_curve(system: GearSystem, spec: CurveSpec, orbit: PeriodicOrbit, box:
     system : GearSystem
         Base system (its values of the two parameters are replaced along the curve).
     spec : CurveSpec
-    orbit : PeriodicOrbit
+    start : CurveStart or PeriodicOrbit
         A point near the curve, e.g. a one-parameter continuation event of this kind; it is first corrected
         onto the curve with the second parameter held.
     box : ((lo1, hi1), (lo2, hi2))
@@ -225,8 +252,6 @@ def follow_curve(system: GearSystem, spec: CurveSpec, orbit: PeriodicOrbit, box:
     settings : CurveSettings
     jacobian : {"auto", "fmu", "fd"}
         Where the monodromy comes from.
-    origin : str
-        Recorded on the curve.
     directions : tuple of +1/-1
         Directions along the tangent (+1 first increases the second parameter).
 
@@ -237,7 +262,10 @@ def follow_curve(system: GearSystem, spec: CurveSpec, orbit: PeriodicOrbit, box:
     """
     problem = CurveProblem(system, spec, resolve_jacobian(system, jacobian))
     scaled_box = np.array([[lo / s, hi / s] for (lo, hi), s in zip((sorted(b) for b in box), spec.scales)])
-    start = solve_at(problem, start_vector(orbit, spec), fixed=3)
+    if isinstance(start, PeriodicOrbit):
+        start = CurveStart.from_orbit(start, spec.params)
+    origin = start.origin
+    start = solve_at(problem, start.vector(spec), fixed=3)
     base = start.tangent if start.tangent[3] >= 0 else -start.tangent
     halves = {d: _half(problem, start, d * base, scaled_box, settings) for d in directions}
     back, back_changes, back_stop = halves.get(-1, ([start], [], None))
