@@ -32,11 +32,13 @@ from pysim.drivetrain.init import SYSTEMS as INIT_SYSTEMS
 from pysim.drivetrain.runup_study import STUDY_STEPS as RUNUP_STEPS
 from pysim.drivetrain.study import ENGINES_STUDIED, MASTERS
 from pysim.dynamics.continuation.problem import ContinuationSettings
+from pysim.dynamics.curves.follow import CurveSettings
+from pysim.dynamics.curves.problem import CURVE_KINDS
 from pysim.dynamics.shooting import JACOBIAN_METHODS, MAX_PERIOD
 from pysim.mesh.geometry import DEFAULT_PRESSURE_ANGLE_DEG, Gear, GearPair
 from pysim.params import MODEL_PARAMETERS
 from pysim.plots.formats import FORMATS
-from pysim.seed import IMPACT_WINDOW, SEED_PINION_TEETH, SEED_WHEEL_TEETH
+from pysim.seed import IMPACT_WINDOW, OMEGA_RANGE, SEED_PINION_TEETH, SEED_WHEEL_TEETH, ZETA_RANGE
 from pysim.studies.bench import REPEATS
 from pysim.studies.impactmap import IMPACT_ORBIT
 from pysim.studies.sweep import DEFAULT_DIRECTION, DEFAULT_START, DIRECTIONS, START_MODES
@@ -46,6 +48,8 @@ from pysim.system import SOLVERS, OrbitSettings
 CONTINUATION_DEFAULTS = ContinuationSettings()
 #: Seconds a ``pysim continue`` run may spend on its branches by default.
 DEFAULT_TIME_LIMIT = 900.0
+#: Default output folder of ``pysim continue2``.
+CURVES_OUT = "results/curves"
 #: Default output folder of ``pysim chart``.
 CHART_OUT = "results/chart"
 #: The repository's golden files (``pysim regression``).
@@ -180,6 +184,34 @@ def _study_commands(sub) -> None:
     many_points_options(p, CHART_OUT)
 
 
+def _curve_command(sub) -> None:
+    """continue2: bifurcation curves in two parameters from one-parameter continuation's events."""
+    p = _command(sub, "continue2", "continuation2",
+                 "continue period-doubling, fold and grazing points of `pysim continue` in two parameters")
+    p.add_argument("--branches", type=Path, required=True,
+                   help="branches.json of `pysim continue`: its events start the curves, its base parameters "
+                        "are the other model parameters")
+    p.add_argument("--params", nargs=2, metavar=("P1", "P2"), choices=MODEL_PARAMETERS, default=["Omega", "zeta"],
+                   help="the two parameters (the branches' parameter must be one of them)")
+    p.add_argument("--box", nargs=4, type=finite, metavar=("LO1", "HI1", "LO2", "HI2"),
+                   default=[*OMEGA_RANGE, *ZETA_RANGE], help="parameter ranges (default the seed's)")
+    p.add_argument("--periods", nargs="+", type=period, default=[1, 2, 3, 4],
+                   help="continue the events of branches of these periods")
+    p.add_argument("--kinds", nargs="+", choices=CURVE_KINDS, default=list(CURVE_KINDS), help="event kinds")
+    p.add_argument("--max-steps", type=positive_int, default=CurveSettings.max_steps,
+                   help="steps per direction of each curve (a count, not a time: the same curves on any machine)")
+    p.add_argument("--ds-max", type=positive, default=CurveSettings.ds_max,
+                   help="largest step in the scaled unknowns")
+    p.add_argument("--jacobian", choices=JACOBIAN_METHODS, default="auto",
+                   help="monodromy from the FMU's Jacobian outputs or from central differences")
+    p.add_argument("--chart", type=Path, help="chart.nc of `pysim chart` on the two parameters: draw the curves "
+                                              "over its motion map and compare them with its boundaries")
+    jobs_option(p)
+    engine_options(p)
+    p.add_argument("--out", help=f"output folder (default {CURVES_OUT})")
+    p.add_argument("--format", choices=FORMATS, default=FORMATS[0], help="figure format (with --chart)")
+
+
 def _other_commands(sub) -> None:
     """drivetrain, drivetrain-study, drivetrain-init, drivetrain-gearbox, drivetrain-runup, bench, bench-scale."""
     p = _command(sub, "drivetrain", "drivetrain",
@@ -280,6 +312,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", parser_class=Parser, required=True)
     _analysis_commands(sub)
     _study_commands(sub)
+    _curve_command(sub)
     _stiffness_command(sub)
     _other_commands(sub)
     return parser
