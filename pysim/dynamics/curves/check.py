@@ -15,8 +15,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from pysim.dynamics.continuation.branch import follow_branch
+from pysim.dynamics.continuation.cascade import doubled_orbit_start
 from pysim.dynamics.continuation.events import Event
 from pysim.dynamics.continuation.problem import ContinuationSettings
+from pysim.dynamics.curves.codim2 import flip_coefficient
 from pysim.dynamics.curves.follow import Curve, solve_at, start_vector
 from pysim.dynamics.curves.problem import CurveError, CurveProblem
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
@@ -117,3 +119,77 @@ def check_points(system: GearSystem, curve: Curve, span: tuple[float, float]) ->
             found = one_parameter_event(system, curve, orbit)
             checks.append(CurveCheck(orbit.value(second), orbit.value(first), found, abs(found - orbit.value(first))))
     return checks
+
+
+@dataclass(frozen=True)
+class CriticalityCheck:
+    """The criticality of a period doubling at a held second parameter, by two methods.
+
+    Attributes
+    ----------
+    second : float
+    first : float
+        Where one-parameter continuation located the doubling.
+    coefficient : float
+        The flip normal-form coefficient on the curve there (> 0 supercritical).
+    doubled_side : int
+        +1 / -1: the side of ``first`` (in the first parameter) the doubled branch leaves to.
+    unstable_side : int
+        The side on which the period-``n`` orbit is unstable.
+    """
+
+    second: float
+    first: float
+    coefficient: float
+    doubled_side: int
+    unstable_side: int
+
+    @property
+    def supercritical_by_branch(self) -> bool:
+        """Supercritical: the doubled branch lies where the period-``n`` orbit is unstable."""
+        return self.doubled_side == self.unstable_side
+
+    @property
+    def agree(self) -> bool:
+        return self.supercritical_by_branch == (self.coefficient > 0)
+
+
+def criticality_check(system: GearSystem, curve: Curve, second: float,
+                      settings: ContinuationSettings = ContinuationSettings(ds=0.001, ds_max=0.002, max_steps=12)
+                      ) -> CriticalityCheck:
+    """The flip coefficient on a period-doubling curve at ``second`` against the doubled branch's direction.
+
+    The doubled branch is followed by one-parameter continuation from the doubling (the project's branch
+    switch, :func:`pysim.dynamics.continuation.cascade.doubled_orbit_start`) at the held ``second``; its
+    side against the side where the period-``n`` orbit is unstable gives the criticality independently of
+    the normal form.
+    """
+    first_name, second_name = curve.spec.params
+    orbit = point_at(system, curve, second)
+    problem = CurveProblem(system, curve.spec, resolve_jacobian(system, "auto"))
+    solution = solve_at(problem, start_vector(orbit, curve.spec), fixed=3)
+    coefficient = flip_coefficient(problem, solution)
+    at = system.with_value(second_name, second)
+    centre = orbit.value(first_name)
+    parent = None
+    for offset in START_OFFSETS:
+        try:
+            start = refine_orbit(at.with_value(first_name, centre + offset), orbit.fixed_point, curve.spec.period)
+        except ShootingError:
+            continue
+        parent = follow_branch(at, first_name, start, (centre - CHECK_WINDOW, centre + CHECK_WINDOW),
+                               ContinuationSettings(ds=0.002, ds_max=0.004))
+        break
+    doublings = [] if parent is None else [e for e in parent.events if e.kind == "period-doubling"]
+    if not doublings:
+        raise CurveError(f"no period doubling near {first_name} = {centre:.8g} at {second_name} = {second:g}")
+    event = min(doublings, key=lambda e: abs(e.value - centre))
+    beyond = [p for p in parent.points if p.value(first_name) > event.value + 1e-6]
+    unstable_side = 1 if min(beyond, key=lambda p: p.value(first_name)).stability == "unstable" else -1
+    doubled, tangent = doubled_orbit_start(at, first_name, event)
+    branch = follow_branch(at, first_name, doubled, (event.value - CHECK_WINDOW, event.value + CHECK_WINDOW),
+                           settings, tangent=tangent, directions=(1,))
+    moved = [v - event.value for v in branch.values[1:] if abs(v - event.value) > 1e-7]
+    if not moved:
+        raise CurveError(f"the doubled branch at {first_name} = {event.value:.8g} did not move in {first_name}")
+    return CriticalityCheck(second, event.value, coefficient, 1 if moved[-1] > 0 else -1, unstable_side)

@@ -38,6 +38,16 @@ DEGENERATE_PD = "degenerate period doubling"
 
 
 def flip_coefficient(problem: CurveProblem, solution: Solution, h: float = NORMAL_FORM_STEP) -> float:
+    """The period-doubling normal-form coefficient, Richardson-extrapolated from steps ``h`` and ``h / 2``.
+
+    The central differences of :func:`flip_coefficient_at` have an error ``O(h^2)``; ``(4 c(h/2) - c(h)) / 3``
+    removes its leading term (measured near the degenerate doubling of the P2 curve: ``c(1e-3)`` and
+    ``c(3e-4)`` differ by about 10 where ``c`` changes by 67 per 1e-4 of zeta).
+    """
+    return (4.0 * flip_coefficient_at(problem, solution, 0.5 * h) - flip_coefficient_at(problem, solution, h)) / 3.0
+
+
+def flip_coefficient_at(problem: CurveProblem, solution: Solution, h: float) -> float:
     """The period-doubling normal-form coefficient ``c`` of ``P^n`` at a point with a multiplier -1.
 
     ``c = <p, C(q, q, q) + 3 B(q, (I - A)^-1 B(q, q))> / 6`` (Kuznetsov, Elements of Applied Bifurcation
