@@ -51,58 +51,71 @@ POINT_SPAN = (0.002, 0.025)
 CRITICALITY_OFFSET = 1e-3
 #: A grazing meeting is confirmed when the two one-parameter events lie this close in Omega.
 MEETING_TOLERANCE = 1e-6
-#: (name, kind, grazing condition, Omega, (X, V)) at zeta = 0.02, period 2.
+#: (name, kind, grazing condition, period, Omega, (X, V)) at zeta = 0.02. The last is the P4 grazing curve on
+#: which `make curves` finds period doublings and folds (meetings verified here).
 CURVES = (
-    ("PD through Omega 0.7660", "period-doubling", None, 0.7660120, (0.4484478, -0.2698686)),
-    ("fold through Omega 1.0913", "fold", None, 1.0912815, (0.5785471, -0.3322729)),
-    ("grazing min X = -1 through Omega 0.7935", "grazing", "min X = -1", 0.7934602, (-0.5876986, -0.3756652)),
+    ("PD of P2 through Omega 0.7660", "period-doubling", None, 2, 0.7660120, (0.4484478, -0.2698686)),
+    ("fold of P2 through Omega 1.0913", "fold", None, 2, 1.0912815, (0.5785471, -0.3322729)),
+    ("grazing min X = -1 of P2 through Omega 0.7935", "grazing", "min X = -1", 2, 0.7934602, (-0.5876986, -0.3756652)),
+    ("grazing min X = -1 of P4 through Omega 0.9230", "grazing", "min X = -1", 4, 0.9230114, (-0.3712955, 0.1298025)),
 )
+#: Checks (fixed zeta values and curve points together) each curve needs at least.
+MIN_CHECKS = 5
 BOX = (OMEGA_RANGE, ZETA_RANGE)
 
 
-def _start(system: GearSystem, omega: float, x, kind: str):
+def _start(system: GearSystem, omega: float, x, kind: str, period: int):
     # a fold's orbit exists on one side only: Newton at the guess's Omega may fail, a little before it not
     for offset in (0.0, -5e-4, 5e-4):
         try:
-            return refine_orbit(system.with_value("Omega", omega + offset), x, 2)
+            return refine_orbit(system.with_value("Omega", omega + offset), x, period)
         except ShootingError:
             continue
-    raise RuntimeError(f"no period-2 orbit near Omega = {omega} for the {kind} curve's start")
+    raise RuntimeError(f"no period-{period} orbit near Omega = {omega} for the {kind} curve's start")
 
 
 def _meeting_check(system: GearSystem, curve, point) -> dict:
-    """One-parameter continuation at a grazing meeting's zeta: where the curve's event and the grazing lie."""
+    """One-parameter continuation at a meeting's zeta: where its two events (a grazing and a period doubling
+    or fold) lie in Omega."""
+    kinds = (point.kind if curve.spec.kind == "grazing" else curve.spec.kind, "grazing")
     at = system.with_value("zeta", point.values[1])
-    start = refine_orbit(at.with_value("Omega", point.values[0] - 2e-3), point.orbit.fixed_point, curve.spec.period)
-    branch = follow_branch(at, "Omega", start, (point.values[0] - CHECK_WINDOW, point.values[0] + CHECK_WINDOW),
-                           ContinuationSettings(ds=0.002, ds_max=0.004))
-    kinds = {}
-    for e in branch.events:
-        kinds.setdefault(e.kind, []).append(e.value)
-    own = min(kinds.get(curve.spec.kind, [np.nan]), key=lambda v: abs(v - point.values[0]))
-    graze = min(kinds.get("grazing", [np.nan]), key=lambda v: abs(v - point.values[0]))
+    events: dict[str, list[float]] = {}
+    for offset in (-2e-3, 2e-3):
+        try:
+            start = refine_orbit(at.with_value("Omega", point.values[0] + offset), point.orbit.fixed_point,
+                                 curve.spec.period)
+        except ShootingError:
+            continue  # a fold's orbit exists on one side only
+        branch = follow_branch(at, "Omega", start, (point.values[0] - CHECK_WINDOW, point.values[0] + CHECK_WINDOW),
+                               ContinuationSettings(ds=0.002, ds_max=0.004))
+        for e in branch.events:
+            events.setdefault(e.kind, []).append(e.value)
+        break
+    found = [min(events.get(k, [np.nan]), key=lambda v: abs(v - point.values[0])) for k in kinds]
+    apart = abs(found[0] - found[1])
     return {"kind": point.kind, "zeta": point.values[1], "omega_on_curve": point.values[0],
-            f"omega_{curve.spec.kind}_1p": own, "omega_grazing_1p": graze, "apart": abs(own - graze),
-            "confirmed": bool(abs(own - graze) <= MEETING_TOLERANCE)}
+            "events": list(kinds), "omega_1p": found, "apart": apart, "confirmed": bool(apart <= MEETING_TOLERANCE)}
 
 
-def run_check(out: Path) -> bool:
+def run_check(out: Path, selected: tuple[int, ...] | None = None) -> bool:
     system = GearSystem(GearParams())
     report = ["# Two-parameter curves against one-parameter continuation", "",
               f"Tolerance {TOLERANCE:g} in Omega. Every curve point with zeta in {POINT_SPAN} and the fixed values "
               f"{', '.join(map(str, CHECK_ZETAS))} are checked.", ""]
     record, ok = [], True
-    for name, kind, grazing, omega, x in CURVES:
+    for number, (name, kind, grazing, period, omega, x) in enumerate(CURVES):
+        if selected is not None and number not in selected:
+            continue
         t0 = time.perf_counter()
-        spec = CurveSpec(kind, 2, ("Omega", "zeta"), (BOX[0][1] - BOX[0][0], BOX[1][1] - BOX[1][0]), grazing)
-        curve = follow_curve(system, spec, _start(system, omega, x, kind), BOX, CurveSettings())
+        spec = CurveSpec(kind, period, ("Omega", "zeta"), (BOX[0][1] - BOX[0][0], BOX[1][1] - BOX[1][0]), grazing)
+        curve = follow_curve(system, spec, _start(system, omega, x, kind, period), BOX, CurveSettings())
         t_curve = time.perf_counter() - t0
         zetas = curve.values()[:, 1]
         fixed = check_curve(system, curve, [z for z in CHECK_ZETAS if zetas.min() <= z <= zetas.max()])
         points = check_points(system, curve, POINT_SPAN)
         t_all = time.perf_counter() - t0
         worst = max((c.difference for c in fixed + points), default=np.nan)
-        passed = len(fixed) >= 5 and all(c.difference <= TOLERANCE for c in fixed + points)
+        passed = len(fixed) + len(points) >= MIN_CHECKS and all(c.difference <= TOLERANCE for c in fixed + points)
         ok = ok and passed
         entry = {"curve": name, "points": len(curve.points), "stops": [s.value for s in curve.stops],
                  "seconds_curve": t_curve, "seconds_with_checks": t_all, "worst_difference": worst,
@@ -134,12 +147,13 @@ def run_check(out: Path) -> bool:
                            f"{'super' if s.supercritical_by_branch else 'sub'}critical by the branch"
                            for s in sides]
                 report.append(f"  * criticality changes across zeta*: {flips}; both methods agree: {agree}")
-            elif z.kind.startswith("grazing"):
+            elif z.kind.startswith("grazing") or kind == "grazing":  # a meeting with a grazing curve
                 meeting = _meeting_check(system, curve, z)
                 ok = ok and meeting["confirmed"]
                 entry.setdefault("meeting_checks", []).append(meeting)
-                report.append(f"  * one-parameter continuation at that zeta: {kind} at {meeting[f'omega_{kind}_1p']:.10f}, "
-                              f"grazing at {meeting['omega_grazing_1p']:.10f}, {meeting['apart']:.1e} apart")
+                report.append(f"  * one-parameter continuation at that zeta: {meeting['events'][0]} at "
+                              f"{meeting['omega_1p'][0]:.10f}, grazing at {meeting['omega_1p'][1]:.10f}, "
+                              f"{meeting['apart']:.1e} apart ({'confirmed' if meeting['confirmed'] else 'NOT confirmed'})")
         report.append("")
         record.append(entry)
         print(f"{name}: {len(curve.points)} points, worst {worst:.2e}, {'PASS' if passed else 'FAIL'}, {t_all:.1f} s",
@@ -156,8 +170,10 @@ def run_check(out: Path) -> bool:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m pysim.studies.curves_check", description=__doc__.split("\n")[0])
     parser.add_argument("--out", type=Path, default=Path("results/curves_check"))
+    parser.add_argument("--curves", type=int, nargs="+", choices=range(len(CURVES)), default=None,
+                        help="indices into CURVES (default all)")
     args = parser.parse_args(argv)
-    return 0 if run_check(args.out) else 1
+    return 0 if run_check(args.out, None if args.curves is None else tuple(args.curves)) else 1
 
 
 if __name__ == "__main__":

@@ -11,6 +11,8 @@ Each test function is continuous along the curve and changes sign at one kind of
   where the doubling changes from super- to subcritical;
 * on a fold or period-doubling curve: **grazing**, the orbit's extreme of ``X`` touching ``+-1``
   (:data:`pysim.dynamics.curves.problem.GRAZING_CONDITIONS`): the curve meets a grazing curve there;
+* on any curve: a change of the number of contact crossings per orbit, a **grazing of a local extreme**
+  (located by bisection on the count, :data:`LOCAL_GRAZING`);
 * on a grazing curve: **fold** and **period doubling** (``det(M -+ I)``): the same meetings seen from the
   grazing curve.
 
@@ -35,6 +37,9 @@ FOLD_FLIP = "fold-flip"
 RESONANCE_1_1 = "1:1 resonance"
 RESONANCE_1_2 = "1:2 resonance"
 DEGENERATE_PD = "degenerate period doubling"
+#: Not a test function: a change of the crossing count between two curve points (a local extreme of X
+#: touches +-1), located by bisection on the count: the curve meets a grazing curve of a local extreme.
+LOCAL_GRAZING = "grazing of a local extreme"
 
 
 def flip_coefficient(problem: CurveProblem, solution: Solution, h: float = NORMAL_FORM_STEP) -> float:

@@ -21,7 +21,7 @@ from enum import Enum
 import numpy as np
 from scipy.optimize import brentq
 
-from pysim.dynamics.curves.codim2 import CUSP, test_values
+from pysim.dynamics.curves.codim2 import CUSP, DEGENERATE_PD, LOCAL_GRAZING, test_values
 from pysim.dynamics.curves.problem import CurveError, CurveProblem, CurveSpec, Solution, correct
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import resolve_jacobian
@@ -30,6 +30,9 @@ from pysim.system import GearSystem
 
 #: Location accuracy of codimension-two points, in the scaled unknowns.
 LOCATE_TOL = 1e-10
+#: A located sign change whose test value stays above this fraction of the bracket's end values is a jump
+#: (e.g. of the normal-form differences across a grazing), not a zero, and is dropped.
+POLE_RATIO = 1e-2
 #: A curve whose orbit's multipliers exceed this is no longer resolved by the map.
 MAX_MULTIPLIER = 1e9
 
@@ -178,17 +181,29 @@ def _locate(problem: CurveProblem, a: Solution, b: Solution, name: str, referenc
         return cache[theta]
 
     try:
-        theta = brentq(lambda th: test_values(problem, at(th), reference)[name], 0.0, 1.0,
-                       xtol=LOCATE_TOL / length, rtol=4 * np.finfo(float).eps, maxiter=200)
+        if name == LOCAL_GRAZING:
+            # a local extreme of X touches +-1: the crossing count changes, located by bisection on it
+            lo, hi = 0.0, 1.0
+            while hi - lo > LOCATE_TOL / length:
+                mid = 0.5 * (lo + hi)
+                lo, hi = (mid, hi) if at(mid).ev.contact_changes == a.ev.contact_changes else (lo, mid)
+            found = at(hi)
+            kind = f"{LOCAL_GRAZING}: crossings per orbit {a.ev.contact_changes} -> {b.ev.contact_changes}"
+            return Codim2Point(kind, problem.values(found.u), problem.orbit(found), index, LOCATE_TOL)
+        test = lambda th: test_values(problem, at(th), reference)[name]  # noqa: E731
+        theta = brentq(test, 0.0, 1.0, xtol=LOCATE_TOL / length, rtol=4 * np.finfo(float).eps, maxiter=200)
         found = at(theta)
+        if abs(test(theta)) > POLE_RATIO * max(abs(test(0.0)), abs(test(1.0))):
+            return None  # a sign change through a jump or a pole, not through zero
     except CurveError:
         return None
     return Codim2Point(name, problem.values(found.u), problem.orbit(found), index, LOCATE_TOL)
 
 
 def _at_parameter_edge(problem: CurveProblem, u: np.ndarray, t: np.ndarray) -> bool:
+    """Whether a step of 1e-5 (scaled) along ``t`` leaves a parameter's allowed range (e.g. zeta < 0)."""
     try:
-        problem.system_at(u[2:] + 1e-6 * np.sign(t[2:]))
+        problem.system_at(u[2:] + 1e-5 * np.sign(t[2:]))
     except ParameterError:
         return True
     return False
@@ -217,8 +232,11 @@ def _half(problem: CurveProblem, start: Solution, tangent: np.ndarray, box: np.n
         reference = t[2:] / max(float(np.linalg.norm(t[2:])), 1e-300)
         tests_next = test_values(problem, nxt, reference)
         tests_prev = dict(tests_here, **{CUSP: float(t[2:] @ reference)})
+        smooth = current.ev.contact_changes == nxt.ev.contact_changes
+        if not smooth:  # the map is only C^1 there: the normal-form coefficient jumps, no zero is sought
+            changes.append((len(points), LOCAL_GRAZING, current, nxt, None))
         for name, value in tests_next.items():
-            if name in tests_prev and tests_prev[name] * value < 0:
+            if name in tests_prev and tests_prev[name] * value < 0 and (smooth or name != DEGENERATE_PD):
                 changes.append((len(points), name, current, nxt, reference if name == CUSP else None))
         points.append(nxt)
         tests_here = tests_next
