@@ -112,7 +112,8 @@ def run_check(out: Path, selected: tuple[int, ...] | None = None) -> bool:
         t_curve = time.perf_counter() - t0
         zetas = curve.values()[:, 1]
         fixed = check_curve(system, curve, [z for z in CHECK_ZETAS if zetas.min() <= z <= zetas.max()])
-        points = check_points(system, curve, POINT_SPAN)
+        # every point of the three curves the issue names; the P4 curve (its meetings are the point) is long
+        points = check_points(system, curve, POINT_SPAN) if period == 2 else []
         t_all = time.perf_counter() - t0
         worst = max((c.difference for c in fixed + points), default=np.nan)
         passed = len(fixed) + len(points) >= MIN_CHECKS and all(c.difference <= TOLERANCE for c in fixed + points)
