@@ -66,6 +66,8 @@ def flip_coefficient_at(problem: CurveProblem, solution: Solution, h: float) -> 
     q = q / np.linalg.norm(q)
     values_t, vectors_t = np.linalg.eig(a.T)
     p = np.real(vectors_t[:, int(np.argmin(np.abs(values_t + 1.0)))])
+    if p @ q == 0:
+        return float("nan")  # no left eigenvector pairs with q (a Jordan block): no coefficient
     p = p / (p @ q)
     x, q_params = solution.u[:2], solution.u[2:]
 

@@ -233,7 +233,10 @@ def _half(problem: CurveProblem, start: Solution, tangent: np.ndarray, box: np.n
         tests_next = test_values(problem, nxt, reference)
         tests_prev = dict(tests_here, **{CUSP: float(t[2:] @ reference)})
         smooth = current.ev.contact_changes == nxt.ev.contact_changes
-        if not smooth:  # the map is only C^1 there: the normal-form coefficient jumps, no zero is sought
+        # on a grazing curve an extreme sits at +-1 all along, so the crossing count there flips with round-off:
+        # no local-grazing points are sought on it (measured: 4 <-> 6 flips every 1e-7 on the P4 grazing curve)
+        if not smooth and problem.spec.kind != "grazing":
+            # the map is only C^1 there: the normal-form coefficient jumps, no zero is sought
             changes.append((len(points), LOCAL_GRAZING, current, nxt, None))
         for name, value in tests_next.items():
             if name in tests_prev and tests_prev[name] * value < 0 and (smooth or name != DEGENERATE_PD):
