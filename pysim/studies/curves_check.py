@@ -150,11 +150,17 @@ def run_check(out: Path, selected: tuple[int, ...] | None = None) -> bool:
                 report.append(f"  * criticality changes across zeta*: {flips}; both methods agree: {agree}")
             elif z.kind.startswith("grazing") or kind == "grazing":  # a meeting with a grazing curve
                 meeting = _meeting_check(system, curve, z)
-                ok = ok and meeting["confirmed"]
+                # both events found farther apart than the tolerance is a failure; a window holding no pair is
+                # "not checked" (the curve then needs another confirmed meeting, below)
+                ok = ok and (meeting["confirmed"] or not np.isfinite(meeting["apart"]))
                 entry.setdefault("meeting_checks", []).append(meeting)
                 report.append(f"  * one-parameter continuation at that zeta: {meeting['events'][0]} at "
                               f"{meeting['omega_1p'][0]:.10f}, grazing at {meeting['omega_1p'][1]:.10f}, "
                               f"{meeting['apart']:.1e} apart ({'confirmed' if meeting['confirmed'] else 'NOT confirmed'})")
+        meetings = entry.get("meeting_checks", [])
+        if meetings and not any(m["confirmed"] for m in meetings):
+            ok = False
+            report.append("* no meeting on this curve confirmed by one-parameter continuation: FAIL")
         report.append("")
         record.append(entry)
         print(f"{name}: {len(curve.points)} points, worst {worst:.2e}, {'PASS' if passed else 'FAIL'}, {t_all:.1f} s",
