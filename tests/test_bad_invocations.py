@@ -57,14 +57,47 @@ def test_a_libcosim_step_below_its_nanosecond_resolution_names_the_option(tmp_pa
     assert err.splitlines()[-1].startswith("pysim: error: --step 1e-300") and "1e-9" in err, err
 
 
-def test_a_container_run_the_engine_refuses_quotes_the_engine_on_its_own_line(tmp_path, capsys):
-    """Issue 23.17: `--engine container --step 1e-9` ended with an empty or misleading message.  The oracle:
-    the container FMU's own logged message (fmu-manipulation-toolbox's reader of its container.txt), quoted
-    alone on the last line, after pysim's error naming the engine run on its own line (it shared the progress
-    bar's line before).  Exit status 1: the engine,
-    not pysim's option check, refused the run (pysim has no documented container step limit to check)."""
-    assert main(["drivetrain", "--engine", "container", "--step", "1e-9", "--out", str(tmp_path)]) == 1
-    err = capsys.readouterr().err
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert lines[-2].startswith("pysim: error: container run of ") and "failed" in lines[-2], lines
+@pytest.mark.parametrize("engine, step, smallest", [("container", "1e-9", "1e-8"), ("container", "9e-9", "1e-8"),
+                                                   ("libcosim", "5e-10", "1e-9")])
+def test_a_step_below_the_engines_smallest_is_a_usage_error(tmp_path, capsys, engine, step, smallest):
+    """Issue 23.17: `--engine container --step 1e-9` exited 1 with the engine's "Cannot read container
+    configuration".  The oracle: fmu-manipulation-toolbox's container runtime refuses a time step below its
+    tolerance 1e-8 (measured: 1e-8 runs, 9e-9 is refused); libcosim steps in whole nanoseconds."""
+    assert main(["drivetrain", "--engine", engine, "--step", step, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(f"pysim: error: --step {float(step):g} ") and \
+        f"--step >= {smallest}" in err and engine in err, err
+    assert not (tmp_path / "out").exists(), "refused before anything was written"
+
+
+@pytest.mark.parametrize("engine", ["ecos", "container"])
+def test_a_step_of_1e_300_is_refused_with_the_estimate(tmp_path, capsys, engine):
+    """Issue 23.17: `--step 1e-300` on Ecos ran 1e299 steps (a hang).  The oracle: stop / step steps x 16 B
+    (the time and one signal per communication point) against /proc/meminfo."""
+    argv = ["drivetrain", "--step", "1e-300", "--out", str(tmp_path / "out")]
+    if engine == "ecos":
+        argv += ["--engine", "ecos"]
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and err.startswith("pysim: error: --step 1e-300: ") and \
+            "communication steps" in err and "GiB of memory" in err and "--force" in err, err
+    else:
+        assert main(argv + ["--engine", "container"]) == 2
+        err = capsys.readouterr().err.strip()
+        assert err.startswith("pysim: error: --step 1e-300 is not allowed with --engine container"), err
+
+
+def test_a_container_run_the_engine_refuses_quotes_the_engine_on_its_own_line(tmp_path):
+    """Issue 23.17: an engine failure ended with an empty or misleading message.  The oracle: the container
+    FMU's own logged message (fmu-manipulation-toolbox's reader of its container.txt) for a step it refuses,
+    9e-9 < its 1e-8 (the CLI refuses that step before the run: here the engine is driven directly), quoted
+    alone on the last line of the error, after the line naming the engine run."""
+    from pysim.drivetrain.cases import CASES
+    from pysim.drivetrain.engines import EngineError
+    from pysim.drivetrain.runner import run_case
+
+    with pytest.raises(EngineError) as failure:
+        run_case(CASES["startup"](), "container", 9e-9, 3.6e-8, tmp_path / "ssp", "exact", None)
+    lines = str(failure.value).splitlines()
+    assert lines[0].startswith("container run of ") and "failed" in lines[0], lines
     assert lines[-1] == "  the engine said: Drivetrain: Cannot read container configuration.", lines

@@ -11,8 +11,9 @@ import sys
 from tqdm import tqdm
 
 from pysim.cli.options import UsageError, output_folder
+from pysim.cli.request_size import MEMORY_SHARE, available_memory
 from pysim.drivetrain.cases import CASES
-from pysim.drivetrain.engines import EngineError
+from pysim.drivetrain.engines import MIN_STEP, EngineError
 from pysim.drivetrain.figure import drivetrain_figure
 from pysim.drivetrain.runner import run_case, write_csv
 
@@ -22,12 +23,20 @@ def run(args: argparse.Namespace) -> int:
     case = CASES[args.case]()
     step = args.step or case.params.gear.mesh_period / 64
     stop = args.stop or case.stop
-    if args.engine == "libcosim" and round(step * 1e9) < 1:
-        raise UsageError(f"--step {step:g} is not allowed with --engine libcosim, which steps in whole "
-                         "nanoseconds: use --step >= 1e-9")
+    smallest = MIN_STEP.get(args.engine, 0.0)
+    if step < smallest:
+        shown = f"{smallest:g}".replace("e-0", "e-")
+        raise UsageError(f"--step {step:g} is not allowed with --engine {args.engine}, whose smallest step is "
+                         f"{shown} s: use --step >= {shown}")
     n = round(stop / step)
     if n < 1 or abs(n * step - stop) > 1e-9 * stop:
         raise UsageError(f"--stop {stop} must be a whole number of steps of --step {step}")
+    # a lower bound of what the run keeps: the time and one signal per communication point, 8 bytes each
+    kept, memory = 16.0 * n, available_memory()
+    if kept > MEMORY_SHARE * memory and not args.force:
+        raise UsageError(f"--step {step:g}: --stop {stop:g} s is {n:.3g} communication steps, whose samples need "
+                         f"at least {kept / 2**30:,.3g} GiB of memory ({memory / 2**30:,.1f} GiB available); "
+                         "use a larger --step, or add --force to run it anyway")
     output_folder(args.out, "--out")
     stem = f"{args.case}_{args.engine}_{args.solver}"
     with tqdm(total=stop, unit="s", desc=f"{args.engine} {args.case}", bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s") as bar:

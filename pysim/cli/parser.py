@@ -191,6 +191,7 @@ def _other_commands(sub) -> None:
     p.add_argument("--step", type=positive, help="communication step in s (default: mesh period / 64)")
     p.add_argument("--stop", type=positive, help="stop time in s (default: the case's horizon)")
     p.add_argument("--out", type=Path, default=Path("results/drivetrain"), help="output folder")
+    p.add_argument("--force", action="store_true", help="run a request estimated as absurd anyway")
 
     p = _command(sub, "drivetrain-study", "drivetrain_study",
                  "the drivetrain's convergence study against its monolithic reference, or its cost per step")

@@ -302,6 +302,12 @@ def _result(engine: str, times, rows, signals, wall) -> RunResult:
                      {signal_key(s): data[:, j] for j, s in enumerate(signals)}, wall)
 
 
+#: Engine name -> the smallest communication step (s) it runs: libcosim counts time in whole nanoseconds
+#: (a zero step it refuses without a message); fmu-manipulation-toolbox's container runtime refuses a time
+#: step below its tolerance, 1e-8 unless the importer sets one (its container.c, read_conf_time_step:
+#: "Cannot read container configuration"; measured: 1e-8 runs, 9e-9 is refused).  Ecos takes any step.
+MIN_STEP: dict[str, float] = {"libcosim": 1e-9, "container": 1e-8}
+
 #: Engine name -> adapter.
 ENGINES: dict[str, Callable[..., RunResult]] = {
     "libcosim": run_libcosim,
