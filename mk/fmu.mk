@@ -23,11 +23,12 @@ FMU_FILES := $(FMUS:%=build/%.fmu)
 
 # The C files a model's modelDescription.xml lists as SourceFiles (what an importer compiles): $(call fmu_listed,Model)
 fmu_listed = $(shell sed -n 's/.*<File name="\([^"]*\)".*/\1/p' fmu_build/$(1)/modelDescription.xml | sort -u)
-# The C files of a model's FMU: its folder, the common files it lists (DriveMotor and ShaftLoad do
-# not use the mesh vocabulary, so common/mesh.c is not built into them) and the model-side helpers
-# of fmu_build/shared/: $(call fmu_c_sources,Model)
+# The C files of a model's FMU: its folder, the common files and the model-side helpers of
+# fmu_build/shared/ it lists (DriveMotor and ShaftLoad do not use the mesh vocabulary, so common/mesh.c
+# is not built into them; only they list shared/lti.c), so that an FMU built from its listed sources
+# links (tests/test_fmu_source_build.py): $(call fmu_c_sources,Model)
 fmu_c_sources = $(wildcard fmu_build/$(1)/*.c) $(filter $(addprefix $(FMU_COMMON)/,$(call fmu_listed,$(1))),$(wildcard $(FMU_COMMON)/*.c)) \
-  $(wildcard $(FMU_SHARED)/*.c)
+  $(filter $(addprefix $(FMU_SHARED)/,$(call fmu_listed,$(1))),$(wildcard $(FMU_SHARED)/*.c))
 # The common headers every model may include, and the common C files it uses: $(call fmu_common_files,Model)
 fmu_common_files = $(wildcard $(FMU_COMMON)/*.h) $(filter $(FMU_COMMON)/%,$(call fmu_c_sources,$(1)))
 
@@ -43,7 +44,7 @@ build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/docum
 	$(CC_win64) $(FMU_WIN64_CFLAGS) $(FMU_OPTFLAGS) -Ifmu_build/$* -I$(FMU_COMMON) -I$(FMU_SHARED) -shared -o build/$*.dir/binaries/win64/$*.dll \
 	  $(call fmu_c_sources,$*) $(FMU_WIN64_LDFLAGS) $(call portm_sundials,win64) $(call portm_lib,win64)
 	cp fmu_build/$*/modelDescription.xml build/$*.dir/
-	cp fmu_build/$*/*.c fmu_build/$*/*.h $(call fmu_common_files,$*) $(FMU_SHARED_FILES) build/$*.dir/sources/
+	cp fmu_build/$*/*.c fmu_build/$*/*.h $(call fmu_common_files,$*) $(wildcard $(FMU_SHARED)/*.h) $(filter $(FMU_SHARED)/%,$(call fmu_c_sources,$*)) build/$*.dir/sources/
 	cp fmu_build/$*/documentation/* build/$*.dir/documentation/
 	if [ -d fmu_build/$*/extra ]; then cp -r fmu_build/$*/extra build/$*.dir/; fi
 	cd build/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation $$(ls -d extra 2>/dev/null)

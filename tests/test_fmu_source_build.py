@@ -156,3 +156,50 @@ def test_an_exact_only_build_refuses_solver_1_at_the_set_in_every_model(model, t
             fmu.doStep(0.0, 1e-3)
         fmu.terminate()
         fmu.freeInstance()
+
+
+#: the drivetrain FMUs and a few outputs after three default steps (what each is checked on)
+DRIVETRAIN_OUTPUTS = {"DriveMotor": ("i", "tau"), "ShaftLoad": ("twist", "wL", "tau"),
+                      "TorsionalCoupling": ("twist", "tau1"), "SpeedController": ("xi", "U")}
+#: inputs that make the default parameters move
+DRIVETRAIN_INPUTS = {"DriveMotor": {}, "ShaftLoad": {"w": 100.0}, "TorsionalCoupling": {"w1": 100.0, "w2": 99.5},
+                     "SpeedController": {"wRef": 100.0, "w": 90.0}}
+
+
+@pytest.mark.parametrize("model", sorted(DRIVETRAIN_OUTPUTS))
+def test_a_drivetrain_fmu_built_from_its_listed_sources_links_and_runs(model, tmp_path):
+    """An importer compiles the modelDescription's SourceFiles: DriveMotor and ShaftLoad did not list
+    fmu_build/shared/lti.c, so their listed sources did not link (lti_step undefined).  The oracle: the
+    shipped binary (built by `make fmu` with musl's math) over three default steps, to 1e-12 (the build from
+    sources uses the platform's libm)."""
+    from test_drivetrain_fmus import Slave
+
+    path = Path(__file__).resolve().parents[1] / "build" / f"{model}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: build it with `make fmu`", pytrace=False)
+    root = tmp_path / model
+    with zipfile.ZipFile(path) as zf:
+        zf.extractall(root)
+    from xml.etree import ElementTree
+
+    xml = ElementTree.parse(root / "modelDescription.xml").getroot()
+    names = {kind: [f.get("name") for f in xml.findall(f"{kind}/SourceFiles/File")]
+             for kind in ("ModelExchange", "CoSimulation")}
+    assert names["ModelExchange"] == names["CoSimulation"] and names["CoSimulation"], names
+    listed = [str(root / "sources" / name) for name in names["CoSimulation"]]
+    so = root / "binaries" / "linux64" / f"{model}.so"
+    so.unlink()
+    done = subprocess.run(["gcc", "-std=c11", "-shared", "-fPIC", f"-I{root / 'sources'}", *listed, "-lm",
+                           "-Wl,--no-undefined", "-o", str(so)], capture_output=True, text=True)
+    assert done.returncode == 0, f"the listed SourceFiles {names['CoSimulation']} do not link: {done.stderr}"
+    rebuilt = tmp_path / f"{model}.fmu"
+    shutil.make_archive(str(rebuilt.with_suffix("")), "zip", root)
+    shutil.move(str(rebuilt.with_suffix(".zip")), rebuilt)
+    results = []
+    for fmu in (path, rebuilt):
+        s = Slave(fmu, model).start(**DRIVETRAIN_INPUTS[model])
+        for _ in range(3):
+            s.step(1e-3)
+        results.append(np.array(s.get(*DRIVETRAIN_OUTPUTS[model]), float))
+    np.testing.assert_allclose(results[1], results[0], rtol=1e-12, atol=0)
+    assert np.any(results[0] != 0.0), results  # the default run moves

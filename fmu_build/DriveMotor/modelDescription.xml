@@ -20,6 +20,7 @@
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>
+      <File name="lti.c"/>
     </SourceFiles>
   </ModelExchange>
 
@@ -39,6 +40,7 @@
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>
+      <File name="lti.c"/>
     </SourceFiles>
   </CoSimulation>
 
