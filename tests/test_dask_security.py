@@ -197,3 +197,18 @@ def test_a_scheduler_address_that_never_answers_is_given_up_in_bounded_time(monk
         server.close()
         for conn in held:
             conn.close()
+
+
+def test_the_readme_has_the_security_section():
+    """Issue 23.22: nothing said that a plain tcp:// scheduler runs pickled functions for anyone who can reach
+    it, or that results travel as pickles.  The oracle: the issue's list of what the section must say (who can
+    run code through a scheduler port, why TLS, why result folders from others are data only), checked as
+    the facts' key words inside the README's security section (up to the next heading)."""
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    start = readme.find("### Security")
+    assert start >= 0, "README.md has no '### Security' section"
+    end = readme.find("\n#", start + 1)
+    section = readme[start:end if end > 0 else None]
+    for fact in ("pickled functions", "results come back as pickles", "tcp://", "--tls-ca-file", "--tls-cert",
+                 "--tls-key", "127.0.0.1", "--dashboard", "data only", "never pickles", "--restart"):
+        assert fact in section, f"the README's security section does not say {fact!r}"
