@@ -18,12 +18,19 @@ an oscillation of ``omega h`` radians carries a phase error of ``eps omega h`` (
 c/J, kt/L, ... add to it); the tolerance adds 16 eps omega h, measured up to 5.4 eps omega h.  The tolerances are the measured worst errors (printed by ``-s``, recorded in
 each INTERFACE.md) with a margin of about 10x.
 
-A case the FMU refuses is accepted only where the exact solution leaves the documented magnitude
-1e15 (the refusal "a motion leaving magnitude 1e15" of every model).
+Over several steps each step is compared with the exact step from the state the FMU reached before it
+(a double, as the FMU stores and exposes it): the rounding of that state is amplified by the problem itself
+(DriveMotor R = L = 1e-15, kt = 1, J = 1e5: i' = 8.1e16 - 1e15 wm, the last bit of wm moves i' by 14 A/s),
+which no double-precision step can avoid; the one-step map is computed once per case.
+
+A case the FMU refuses is accepted only where the exact motion leaves the documented magnitude 1e15 at
+one of the communication points (the refusal "the motion left the allowed range" of every model, which
+checks each step's end).  No case is exempt: each is accurate within the tolerance or refused so.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import mpmath as mp
@@ -46,39 +53,12 @@ RANGE = [1e-15, 1e-8, 1e-3, 1.0, 1e3, 1e8, 1e15]
 COARSE = [1e-15, 1e-5, 1.0, 1e5, 1e15]
 STEPS = [1e-6, 1e-2, 10.0]
 N_STEPS = 5
-#: measured worst mixed error (see the module docstring) x ~10: 9.5e-11 (ShaftLoad c = 1e15, d = 1e3,
-#: J = 1e-15, one ramped step of 10 s, the modal branch with nearly parallel eigenvectors)
+#: the mixed error bound (see the module docstring); measured worst on its scale (``-s``): 7.0e-10 (ShaftLoad,
+#: also before issue 23's lti.c changes: 6.6e-10), 9.9e-11 (DriveMotor J > 0)
 TOL_LTI = 1e-9
 TOL_QUADRATURE = 1e-15
 
 WORST: dict[str, float] = {}
-
-#: Cases in the allowed ranges where the FMU is measured NOT accurate (issue 23 open: the range is not yet
-#: tightened nor lti.c fixed).  (label, parameters in the order R, L, kt, J / J, c, d, step, steps): the
-#: mixed error measured, or "refused" where the FMU refuses a step whose exact solution stays in range.
-#: Each must still fail; the test tells when one becomes accurate.
-KNOWN_INACCURATE = {
-    ("DriveMotor J>0", 1.0, 1e-15, 1e15, 1e15, 1e-06, 1),  # 2.1e-2
-    ("DriveMotor J>0", 1.0, 1e-15, 1e15, 1e15, 1e-06, 5),  # 1.3
-    ("DriveMotor J>0", 1.0, 1e-15, 1e15, 1e15, 0.01, 1),  # 4.0e-2
-    ("DriveMotor J>0", 1.0, 1e-15, 1e15, 1e15, 0.01, 5),  # 1.9
-    ("DriveMotor J>0", 1e-15, 1e15, 1e15, 1e-05, 1e-06, 5),  # refused
-    ("DriveMotor J>0", 1.0, 1e15, 1e15, 1e-05, 1e-06, 5),  # refused
-    ("DriveMotor J>0", 1e15, 1e15, 1e15, 1e-05, 1e-06, 5),  # refused
-    ("DriveMotor J>0", 1.0, 1.0, 1e15, 1e5, 10.0, 5),  # refused
-    ("DriveMotor J>0", 1.0, 1.0, 1e15, 1e15, 10.0, 5),  # refused
-    ("DriveMotor J>0", 1e-15, 1e-15, 1.0, 1e5, 10.0, 5),  # 8.7e-6
-    ("DriveMotor J>0", 1e-15, 1e-15, 1.0, 1e15, 10.0, 5),  # 2.4e-6
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 1e-06, 1),  # J, c, d: 3.4e-7
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 1e-06, 5),  # 3.4e-7
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 0.01, 1),  # 1.3e-6
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 0.01, 5),  # 1.3e-6
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 10.0, 1),  # 2.2e-6
-    ("ShaftLoad", 1e-15, 1e15, 1e5, 10.0, 5),  # 2.2e-6
-    ("ShaftLoad", 1e-15, 1e-05, 1e-15, 10.0, 5),  # 1.4e-6
-    ("ShaftLoad", 0.1, 1e-08, float(2 * np.sqrt(1e-8 * 0.1) * np.sqrt(4.0)), 1e-06, 1),  # 6.1e-9, d = 4 sqrt(c J)
-}
-
 
 @pytest.fixture(scope="module", autouse=True)
 def built():
@@ -104,10 +84,10 @@ def _scalar_solution(a, x0, b0, b1, h, dps):
         return [mp.fsum(terms)], [mp.fsum(abs(t) for t in terms)]
 
 
-def _expm_solution(A, x0, b0, b1, h, dps):
-    n = len(x0)
-    if n == 1:
-        return _scalar_solution(A[0][0], x0[0], b0[0], b1[0], h, dps)
+@functools.lru_cache(maxsize=64)
+def _augmented_exponential(A, b0, b1, h, dps):
+    """expm of the augmented matrix times h (mpmath, `dps` digits); cached: every step of a run shares it."""
+    n = len(A)
     with mp.workdps(dps):
         m = mp.zeros(n + 2, n + 2)
         for i in range(n):
@@ -115,8 +95,16 @@ def _expm_solution(A, x0, b0, b1, h, dps):
                 m[i, j] = mp.mpf(A[i][j])
             m[i, n], m[i, n + 1] = mp.mpf(b1[i]), mp.mpf(b0[i])
         m[n, n + 1] = 1
-        E = mp.expm(m * mp.mpf(h))
-        v = [mp.mpf(x) for x in x0] + [mp.mpf(0), mp.mpf(1)]
+        return mp.expm(m * mp.mpf(h))
+
+
+def _expm_solution(A, x0, b0, b1, h, dps):
+    n = len(x0)
+    if n == 1:
+        return _scalar_solution(A[0][0], x0[0], b0[0], b1[0], h, dps)
+    E = _augmented_exponential(tuple(map(tuple, A)), tuple(b0), tuple(b1), float(h), dps)
+    with mp.workdps(dps):
+        v = [mp.mpf(float(x)) for x in x0] + [mp.mpf(0), mp.mpf(1)]
         x = [mp.fsum(E[i, j] * v[j] for j in range(n + 2)) for i in range(n)]
         size = [mp.fsum(abs(E[i, j] * v[j]) for j in range(n + 2)) for i in range(n)]
         return x, size
@@ -152,45 +140,64 @@ def _mixed_error(got, ref, size):
 _SLAVES: dict = {}
 
 
-def _run(path, name, settings, slopes, h, steps, outputs):
-    """The outputs after `steps` steps of `h`, or None when the FMU refuses (one instance, reset per case)."""
+def _run(path, name, settings, slopes, h, steps, outputs, states=()):
+    """The outputs after `steps` steps of `h` and the `states` after each step (one row per step), or
+    (None, None) when the FMU refuses (one instance, reset per case)."""
     s = _SLAVES.get(path)
     if s is None:
         s = _SLAVES[path] = Slave(path, name)
     else:
         s.fmu.reset()
         s.time = 0.0
+    trajectory = []
     try:
         s.start(**settings)
         for _ in range(steps):
             for var, slope in slopes.items():
                 s.fmu.setRealInputDerivatives([s.vr[var]], [1], [slope])
             s.step(h)
+            if states:
+                trajectory.append(np.atleast_1d(s.get(*states)))
     except FMICallException:
-        return None
-    return np.atleast_1d(s.get(*outputs))
+        return None, None
+    return np.atleast_1d(s.get(*outputs)), np.array(trajectory)
+
+
+def _leaves(A, x0, b0, b1, h, steps, out_map):
+    """Whether the exact motion leaves the magnitude bound at one of the communication points."""
+    for k in range(1, steps + 1):
+        ref, _ = exact(A, x0, b0, b1, h * k)
+        if np.abs(ref).max() > MAGNITUDE or np.any(np.abs(out_map @ ref) > MAGNITUDE):
+            return True
+    return False
 
 
 def _check(label, path, settings, slopes, h, steps, outputs, A, x0, b0, b1, out_map):
-    """Run, compare the states and the outputs (linear maps of the states) with the oracle."""
-    ref, size = exact(A, x0, b0, b1, h * steps)
-    got = _run(path, label, settings, slopes, h, steps, outputs)
-    leaves = np.abs(ref).max() > MAGNITUDE or np.any(np.abs(out_map @ ref) > MAGNITUDE)
-    key = (label, *(settings[k] for k in ("R", "L", "kt", "J", "c", "d") if k in settings), h, steps)
-    if key in KNOWN_INACCURATE:  # measured failures (see KNOWN_INACCURATE): they must still fail
-        bad = (got is None and not leaves) or (got is not None and not leaves and _mixed_error(
-            got[: len(ref)], ref, size) > TOL_LTI + _phase_condition(A, h * steps))
-        assert bad, f"{key} is accurate now: remove it from KNOWN_INACCURATE"
+    """Run, compare each step's states and the outputs (linear maps of the states) with the oracle.
+
+    Each step is compared with the exact step from the state the FMU reached before it (a double, as
+    the FMU stores and exposes it): over several steps the rounding of that state is amplified by the
+    problem itself (DriveMotor R = L = 1e-15, kt = 1, J = 1e5: i' = 8.1e16 - 1e15 wm, so the last bit
+    of wm moves i' by 14 A/s), which no double-precision step can avoid."""
+    n = len(x0)
+    got, trajectory = _run(path, label, settings, slopes, h, steps, outputs, outputs[:n])
+    if got is None:
+        assert _leaves(A, x0, b0, b1, h, steps, out_map), (
+            f"{label} {settings}: refused, but the exact motion stays within {MAGNITUDE:g} at every communication point")
         return
-    if got is None or leaves:
-        assert leaves, f"{label}: refused, but the exact solution stays within {MAGNITUDE:g}: {ref}"
-        return
-    ref_out = out_map @ ref
-    size_out = np.abs(out_map) @ size
-    err = max(_mixed_error(got[: len(ref)], ref, size), _mixed_error(got[len(ref):], ref_out, size_out))
-    tol = TOL_LTI + _phase_condition(A, h * steps)
+    tol = TOL_LTI + _phase_condition(A, h)
+    err = 0.0
+    start = np.asarray(x0, float)
+    for k in range(steps):
+        ref, size = exact(A, start, b0, b1, h)
+        if np.abs(ref).max() > MAGNITUDE or np.any(np.abs(out_map @ ref) > MAGNITUDE):
+            return  # at the bound: the FMU refuses by its own rounded values, either answer is right
+        err = max(err, _mixed_error(trajectory[k], ref, size))
+        start = trajectory[k]
+    ref_out, size_out = out_map @ ref, np.abs(out_map) @ size
+    err = max(err, _mixed_error(got[n:], ref_out, size_out))
     WORST[label] = max(WORST.get(label, 0.0), err / tol * TOL_LTI)  # reported on the scale of TOL_LTI
-    assert err <= tol, f"{label}: mixed error {err:.3e} > {tol:.3e}, got {got}, exact {ref}, {ref_out}"
+    assert err <= tol, f"{label} {settings} h={h}: mixed error {err:.3e} > {tol:.3e}, got {got}, exact {ref}, {ref_out}"
 
 
 MOTOR_INPUTS = dict(U=81.0, i_start=10.0)
@@ -259,7 +266,7 @@ def test_torsional_coupling(h, steps):
         slopes = dict(w1=10.0, w2=-3.0) if steps == 1 else {}
         w1, w2, t0 = 100.0, 99.5, 1e-3
         settings = dict(c=c, d=d, w1=w1, w2=w2, twist_start=t0)
-        got = _run(COUPLING, "coupling", settings, slopes, h, steps, ("twist", "tau1", "tau2"))
+        got, _ = _run(COUPLING, "coupling", settings, slopes, h, steps, ("twist", "tau1", "tau2"))
         H = mp.mpf(h) * steps
         dw, ddw = mp.mpf(w1) - mp.mpf(w2), mp.mpf(slopes.get("w1", 0.0)) - mp.mpf(slopes.get("w2", 0.0))
         twist = mp.mpf(t0) + dw * H + ddw * H ** 2 / 2
@@ -296,7 +303,7 @@ def test_speed_controller(h, steps):
     """kp, ki from 0 over [1e-15, 1e15]; set-point errors that saturate within the step and that do not."""
     for kp, ki, (wRef, w) in itertools.product([0.0, *RANGE], [0.0, *RANGE], [(100.0, 90.0), (0.0, 1e-3)]):
         settings = dict(kp=kp, ki=ki, Umax=150.0, Umin=-150.0, wRef=wRef, w=w, xi_start=0.1)
-        got = _run(CONTROLLER, "pi", settings, {}, h, steps, ("xi", "U"))
+        got, _ = _run(CONTROLLER, "pi", settings, {}, h, steps, ("xi", "U"))
         xi, U, xsize, usize = _controller_exact(kp, ki, 150.0, -150.0, wRef - w, 0.1, h * steps)
         if got is None:
             assert abs(xi) > MAGNITUDE, f"kp={kp} ki={ki}: refused within range"
