@@ -31,7 +31,6 @@ import numbers
 from dataclasses import dataclass, field
 from functools import cached_property
 
-from scipy.optimize import brentq
 
 #: Defaults: ISO 53 profile A basic rack, the seed's 34-tooth pinion, steel.
 DEFAULT_MODULE = 3e-3            # m (the seed gives no module: 3 mm chosen, stated)
@@ -241,6 +240,8 @@ class GearPair:
             self.pinion.teeth + self.wheel.teeth)
         if target == involute(alpha):
             return alpha
+        from scipy.optimize import brentq  # here, not at the top: the CLI's option checks import this module
+
         return brentq(lambda a: involute(a) - target, 1e-6, math.radians(60), xtol=1e-15, rtol=1e-15)
 
     @cached_property
