@@ -21,6 +21,7 @@
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>
+      <File name="lti.c"/>
     </SourceFiles>
   </ModelExchange>
 
@@ -41,6 +42,7 @@
       <File name="cvode_driver.c"/>
       <File name="model.c"/>
       <File name="stateless_hooks.c"/>
+      <File name="lti.c"/>
     </SourceFiles>
   </CoSimulation>
 
