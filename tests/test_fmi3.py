@@ -142,7 +142,8 @@ def test_early_return_at_contact_and_switch(solver, tol):
         event, terminate, early, t = s.fmu.doStep(0.0, 8.0)
         assert (event, terminate, early) == (True, False, True)
         assert abs(t - t_contact) < tol
-        assert s.get("X") == [1.0] and s.fmu.getInt32([s.vr["contact"]]) == [1]
+        # the exact solver keeps the located state as computed (within a few ulp of the boundary, not moved onto it)
+        assert abs(s.get("X")[0] - 1.0) <= 8 * 2.0 ** -52 and s.fmu.getInt32([s.vr["contact"]]) == [1]
         s.fmu.enterEventMode()
         need_update = s.fmu.updateDiscreteStates()[0]
         assert not need_update

@@ -22,6 +22,7 @@ from pysim.dynamics.shooting import stroboscopic_map
 from pysim.fmu.contract import BATCH_SYMBOL
 from pysim.fmu.session import get_session
 from pysim.mesh.levels import StiffnessLevels
+from pysim.records import CSV_COMMENT
 from pysim.params import GearParams
 from pysim.system import GearSystem, OrbitSettings, SolverSettings
 
@@ -120,7 +121,13 @@ def test_sweep_command_with_fmu_option_is_bit_identical(tmp_path, monkeypatch):
     fmi3 = _sweep(tmp_path, monkeypatch, "--fmu", str(FMI3))
     assert {"poincare.npz"} <= fmi2.keys() and fmi2.keys() == fmi3.keys()
     for name in fmi2:
-        assert fmi3[name] == fmi2[name], name
+        assert _without_fmu_identity(fmi3[name]) == _without_fmu_identity(fmi2[name]), name
+
+
+def _without_fmu_identity(data: bytes) -> bytes:
+    """The file without its provenance lines that name the FMU (its path and SHA-256 differ by design)."""
+    comment = CSV_COMMENT.encode()
+    return b"\n".join(line for line in data.split(b"\n") if not (line.startswith(comment) and b"fmu" in line.lower()))
 
 
 @pytest.mark.parametrize("value, says", [("no/such.fmu", "no such file"), ("README.md", "not an FMU")])

@@ -354,6 +354,7 @@ typedef struct {
     double tx, tv, log_growth;
     int armed[2]; /* a grazing of level +1 / -1 may be counted */
     Phase cache;  /* forcing phase at the last sub-step's end */
+    int entered;  /* a contact change happened (every crossing path goes through enter_region) */
 } Walk;
 
 /* The current point of a piece: its linear system, what is left of the piece,
@@ -504,6 +505,7 @@ static void enter_region(Walk *w, const MeshBoundary *b, double o, int snap) {
     if (snap) w->y.x = b->level;
     gear_note_contact_change(w->m, b->target_region, o);
     *armed_flag(w, b) = 0;
+    w->entered = 1;
 }
 
 /* Moves onto the crossed boundary (one Newton step, or none at it) and
@@ -736,7 +738,14 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
         const double o_stop = gear_begin_piece(m, n_end, offset_end);
         const double o_begin = m->offset;
         double o = o_begin;
+        w.entered = 0; /* a change exactly at the piece's end is not an early stop (the step ends there anyway) */
         while (o < o_stop) {
+            /* with s->stop_at_crossing, a contact change inside the piece ends the step there, whichever
+             * path located it (take_crossing, a monotone step or a turning-point probe) */
+            if (s->stop_at_crossing && w.entered) {
+                stopped = 1;
+                break;
+            }
             if (--budget < 0) {
                 snprintf(msg, (size_t)len, "exact solver made no progress at tau = %.17g (X = %.17g, V = %.17g)",
                          (double)m->period_index * w.T + o, w.y.x, w.y.v);
@@ -747,10 +756,6 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             const int crossed = search_crossing(&w, &p);
             if (crossed >= 0) {
                 o = take_crossing(&w, &p, &p.bd[crossed]);
-                if (s->stop_at_crossing && o < o_stop) {
-                    stopped = 1;
-                    break;
-                }
                 continue;
             }
             /* a whole level that the certified step covers (H > min_step, so the
