@@ -9,7 +9,7 @@ CTEST_MODELS = $(or $(FMUS),SpurGearPair)
 CTEST_FMI_INCLUDE = $(shell $(PY) -c 'import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), "c-code"))')
 CTEST_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror -Itests/c
 CTEST_SANITIZE := -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer
-CTEST_COMMON := tests/c/importer.c tests/c/vars.c tests/c/me_loop.c tests/c/profile.c
+CTEST_COMMON := tests/c/importer.c tests/c/vars.c tests/c/me_loop.c tests/c/profile.c tests/c/platform.c tests/c/digest.c
 CTEST_HARNESS := tests/c/harness.c tests/c/generic.c tests/c/trust.c tests/c/tables.c $(wildcard tests/c/model_*.c) $(CTEST_COMMON)
 CTEST_FUZZ := tests/c/fuzz.c $(CTEST_COMMON)
 CTEST_HEADERS := $(wildcard tests/c/*.h)
@@ -36,26 +36,33 @@ VALGRIND := valgrind -q --error-exitcode=99 --leak-check=full --show-leak-kinds=
 .PHONY: ctest fuzz ctest-build
 TEST_PREREQUISITES += ctest
 
-# second expansion: FMUS is defined by mk/fmu.mk, read after this fragment
+# second expansion: FMUS (mk/fmu.mk) and the portable math (mk/portable_math.mk) are defined
+# by fragments read after this one
 .SECONDEXPANSION:
 ctest-build: $(CTEST_DIR)/bin/harness $(CTEST_DIR)/bin/fuzz $(CTEST_DIR)/bin/harness-asan $(CTEST_DIR)/bin/fuzz-asan \
   $$(foreach m,$$(CTEST_MODELS),build/$$(m).vars $(CTEST_DIR)/$$(m)/.unpacked $(CTEST_DIR)/$$(m)-asan.so)
 
-$(CTEST_DIR)/bin/harness: $(CTEST_HARNESS) $(CTEST_HEADERS) $(STAMP)
-	@mkdir -p $(@D)
-	gcc $(CTEST_CFLAGS) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_HARNESS) -ldl -lm -pthread
+# the importer's own few transcendental calls (the fuzzer's log-uniform values, the harness's
+# reduced phase) through the FMUs' portable math too, so that its linux64 and win64 builds
+# (mk/win64_ctest.mk) make the same calls with the same arguments
+CTEST_PORTM = $(PORTM_INCLUDE_FLAGS)
+CTEST_PORTM_PREREQUISITES = $$(call portm_lib,linux64) $$(PORTM_HEADER)
 
-$(CTEST_DIR)/bin/fuzz: $(CTEST_FUZZ) $(CTEST_HEADERS) $(STAMP)
+$(CTEST_DIR)/bin/harness: $(CTEST_HARNESS) $(CTEST_HEADERS) $(STAMP) $(CTEST_PORTM_PREREQUISITES)
 	@mkdir -p $(@D)
-	gcc $(CTEST_CFLAGS) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_FUZZ) -ldl -lm
+	gcc $(CTEST_CFLAGS) $(CTEST_PORTM) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_HARNESS) $(call portm_lib,linux64) -ldl -lm -pthread
 
-$(CTEST_DIR)/bin/harness-asan: $(CTEST_HARNESS) $(CTEST_HEADERS) $(STAMP)
+$(CTEST_DIR)/bin/fuzz: $(CTEST_FUZZ) $(CTEST_HEADERS) $(STAMP) $(CTEST_PORTM_PREREQUISITES)
 	@mkdir -p $(@D)
-	gcc $(CTEST_CFLAGS) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_HARNESS) -ldl -lm -pthread
+	gcc $(CTEST_CFLAGS) $(CTEST_PORTM) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_FUZZ) $(call portm_lib,linux64) -ldl -lm
 
-$(CTEST_DIR)/bin/fuzz-asan: $(CTEST_FUZZ) $(CTEST_HEADERS) $(STAMP)
+$(CTEST_DIR)/bin/harness-asan: $(CTEST_HARNESS) $(CTEST_HEADERS) $(STAMP) $(CTEST_PORTM_PREREQUISITES)
 	@mkdir -p $(@D)
-	gcc $(CTEST_CFLAGS) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_FUZZ) -ldl -lm
+	gcc $(CTEST_CFLAGS) $(CTEST_PORTM) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_HARNESS) $(call portm_lib,linux64) -ldl -lm -pthread
+
+$(CTEST_DIR)/bin/fuzz-asan: $(CTEST_FUZZ) $(CTEST_HEADERS) $(STAMP) $(CTEST_PORTM_PREREQUISITES)
+	@mkdir -p $(@D)
+	gcc $(CTEST_CFLAGS) $(CTEST_PORTM) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $(CTEST_FUZZ) $(call portm_lib,linux64) -ldl -lm
 
 # what the harness knows of a model's variables, from its modelDescription.xml
 build/%.vars: build/%.fmu tests/c/write_vars.py $(STAMP)
@@ -74,11 +81,14 @@ $(CTEST_DIR)/%-asan.so: build/%.fmu $$(call ctest_fmu_sources,$$*)
 	  $(call ctest_fmu_sources,$*) -Wl,--exclude-libs,ALL $(SUNDIALS_STATIC) -lm
 
 ctest_args = --vars build/$(1).vars --fmu-dir $(CTEST_DIR)/$(1)
+# a run's whole output, its digest lines included (model, program, platform), for mk/win64_ctest.mk
+ctest_out = $(CTEST_DIR)/$(1)-$(2).$(3).out
 
 ctest: fmu ctest-build
 	@set -o pipefail; status=0; for m in $(CTEST_MODELS); do \
 	  echo "== ctest $$m: harness"; \
-	  $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --timeout $(CTEST_TIMEOUT) --cycles $(CTEST_CYCLES) --jobs 2 | grep -v '^  info' || status=1; \
+	  $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --timeout $(CTEST_TIMEOUT) --cycles $(CTEST_CYCLES) --jobs 2 --digest \
+	    | tee $(call ctest_out,$$m,harness,linux64) | grep -v '^  info\|^digest' || status=1; \
 	  echo "== ctest $$m: harness under valgrind memcheck"; \
 	  $(VALGRIND) $(CTEST_DIR)/bin/harness $(call ctest_args,$$m) --quick --generic-only --no-heap-check \
 	    --timeout 30 --cycles $(CTEST_VALGRIND_CYCLES) --no-fork --verbose | grep -v '^  info' \
@@ -87,7 +97,8 @@ ctest: fmu ctest-build
 	  $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/harness-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so \
 	    --quick --no-heap-check --leak-check-children --timeout 10 --cycles 1000 --jobs 2 | grep -v '^  info' || status=1; \
 	  echo "== ctest $$m: fuzzer, $(CTEST_FUZZ_SEEDS) sequences, and $(CTEST_ASAN_FUZZ_SEEDS) on the ASan/UBSan build"; \
-	  $(CTEST_DIR)/bin/fuzz $(call ctest_args,$$m) --seeds $(CTEST_FUZZ_SEEDS) --jobs 2 || status=1; \
+	  $(CTEST_DIR)/bin/fuzz $(call ctest_args,$$m) --seeds $(CTEST_FUZZ_SEEDS) --jobs 2 --digest \
+	    | tee $(call ctest_out,$$m,fuzz,linux64) | grep -v '^digest' || status=1; \
 	  if ! $(CTEST_SANITIZER_ENV) $(CTEST_DIR)/bin/fuzz-asan $(call ctest_args,$$m) --lib $(CTEST_DIR)/$$m-asan.so \
 	    --first 1000001 --seeds $(CTEST_ASAN_FUZZ_SEEDS) --jobs 2 2> $(CTEST_DIR)/$$m-fuzz-asan.log; then \
 	    status=1; echo "sanitizer reports (all in $(CTEST_DIR)/$$m-fuzz-asan.log):"; \

@@ -94,7 +94,13 @@ int model_get_computed_real(const ModelData *m, int cosimulation, unsigned vr, d
     switch (vr) {
     case vr_time: *out = m->time; return 1;
     case vr_der_xi: *out = clamped(m) ? 0.0 : error_of(m); return 1;
-    case vr_U: *out = fmin(fmax(unlimited(m), m->Umin), m->Umax); return 1;
+    case vr_U: {
+        /* comparisons, not fmin/fmax: those may return either zero of fmin(+0, -0) (C11 F.10.9.3),
+         * and glibc and mingw pick differently (Umax = -0 read U = -0 on linux64, +0 on win64) */
+        const double v = unlimited(m);
+        *out = v > m->Umax ? m->Umax : (v < m->Umin ? m->Umin : v);
+        return 1;
+    }
     case vr_limited: {
         const double v = unlimited(m);
         *out = v > m->Umax ? 1.0 : (v < m->Umin ? -1.0 : 0.0);

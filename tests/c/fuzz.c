@@ -10,21 +10,29 @@
  * the importer's rule (fmi2OK with a non-finite output, doStep fmi2OK without
  * time advancing, an error without a message, a refused setter that changed
  * the model, unbalanced allocator callbacks) is a failure; its seed is printed
- * with the command that replays it. */
+ * with the command that replays it. On win64, which has no fork, the sequences
+ * run one after another in this process (a violation ends its sequence by
+ * longjmp; a watchdog thread ends a hang, a crash ends the run, each with a
+ * FAIL line naming the seed). --digest prints one line per passed sequence
+ * with the fingerprint of the FMU's answers (digest.h), to compare platforms. */
 #include <errno.h>
 #include <float.h>
 #include <math.h>
-#include <signal.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <time.h>
+#ifndef _WIN32
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+#endif
 
+#include "digest.h"
 #include "importer.h"
+#include "platform.h"
 #include "me_loop.h"
 #include "profile.h"
 
@@ -96,7 +104,7 @@ static unsigned char *bytes;
 static size_t n_bytes;
 static int verbose;
 
-static void trace(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static void trace(const char *fmt, ...) CTEST_PRINTF(1, 2);
 static void trace(const char *fmt, ...) {
     if (!verbose) return;
     va_list ap;
@@ -395,6 +403,9 @@ static void set_profile(Slot *sl) {
      * 1000-period step can leave the double range (seeds 717 and 1617); the FMU then reads it as +-inf
      * with fmi2Warning and a message (INTERFACE.md), which is the one non-finite read the rule accepts
      * (unrepresentable_read) */
+    /* levels past those drawn (the "left out" case below) read as zero, whatever ran before in
+     * this process (a sequence must not depend on the ones before it: win64 and --no-fork) */
+    memset(&p, 0, sizeof p);
     profile_random(&p, 1 + below(PROFILE_LEVELS_MAX), 0.7, uniform);
     if (chance(0.2)) {
         const int i = below(PROFILE_LEVELS_MAX);
@@ -576,12 +587,52 @@ static void run_sequence(uint64_t seed, int max_calls) {
 
 /* ------------------------------------------------------------ the driver */
 
+static int print_digest;
+
+/* One sequence with its own allocator count; its digest line when it passed. */
+static void run_counted(uint64_t seed, int max_calls) {
+    IMP.n_alloc = IMP.n_free = 0;
+    IMP.bytes_live = 0;
+    digest_take();
+    run_sequence(seed, max_calls);
+    if (print_digest) printf("digest %016llx seed %llu\n", (unsigned long long)digest_take(), (unsigned long long)seed);
+}
+
+typedef struct {
+    long by_kind[N_KINDS];
+    unsigned long long failed;
+    int printed, max_print;
+} Tally;
+
+static void report_failure(Tally *t, uint64_t seed, ViolationKind kind, const char *detail, int argc, char **argv);
+
+/* Without fork: every sequence in this process, a violation ends it by longjmp (the instances it
+ * had stay allocated: the run is short), the watchdog ends a hang with a FAIL line. */
+static void run_in_process(unsigned long long first, unsigned long long seeds, int max_calls, double timeout,
+                           Tally *tally, int argc, char **argv) {
+    importer_set_mode(MODE_JUMP);
+    for (volatile unsigned long long seed = first; seed < first + seeds; seed++) {
+        char ctx[64];
+        snprintf(ctx, sizeof ctx, "seed %llu", (unsigned long long)seed);
+        IMP.context = ctx;
+        jmp_buf back;
+        IMP.jump = &back;
+        platform_watchdog_arm(timeout, ctx, KIND_EXIT_BASE + V_HANG);
+        const int code = setjmp(back);
+        if (code == 0) run_counted(seed, max_calls);
+        platform_watchdog_disarm();
+        if (code) report_failure(tally, seed, (ViolationKind)(code - KIND_EXIT_BASE), "", argc, argv);
+    }
+}
+
+#ifndef _WIN32
 typedef struct {
     pid_t pid;
     uint64_t seed;
     double started;
     int killed;
 } Child;
+#endif
 
 static const char *replay_line(char *buf, size_t n, int argc, char **argv, uint64_t seed) {
     size_t used = (size_t)snprintf(buf, n, "%s", argv[0]);
@@ -600,7 +651,7 @@ static const char *replay_line(char *buf, size_t n, int argc, char **argv, uint6
 int main(int argc, char **argv) {
     const char *vars = NULL, *dir = NULL, *lib = NULL;
     unsigned long long seeds = 1000, first = 1, replay = 0;
-    int jobs = 1, have_replay = 0, max_calls = 60, max_print = 20;
+    int jobs = 1, have_replay = 0, max_calls = 60, max_print = 20, fork_sequences = PLATFORM_CAN_FORK;
     double timeout = 5.0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -616,9 +667,11 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--max-failures") && more) max_print = atoi(argv[++i]);
         else if (!strcmp(a, "--replay") && more) replay = strtoull(argv[++i], NULL, 10), have_replay = 1;
         else if (!strcmp(a, "--verbose")) verbose = 1;
+        else if (!strcmp(a, "--digest")) print_digest = 1;
+        else if (!strcmp(a, "--no-fork")) fork_sequences = 0;
         else {
             fprintf(stderr, "usage: fuzz --vars FILE --fmu-dir DIR [--lib SO] [--seeds N] [--first S] [--jobs J]\n"
-                            "            [--timeout S] [--max-calls N] [--max-failures N] | --replay SEED [--verbose]\n");
+                            "            [--timeout S] [--max-calls N] [--max-failures N] [--digest] [--no-fork] | --replay SEED [--verbose]\n");
             return 2;
         }
     }
@@ -626,89 +679,107 @@ int main(int argc, char **argv) {
         fprintf(stderr, "fuzz: --vars and --fmu-dir (or --lib) are needed\n");
         return 2;
     }
+    if (!fork_sequences && jobs > 1) {
+        fprintf(stderr, "fuzz: --jobs above 1 needs fork (not with --no-fork, nor on win64: the sequences run in this process)\n");
+        return 2;
+    }
     if (importer_load(lib, vars, dir)) return 2;
+    if (print_digest) digest_install(&IMP.api);
     setvbuf(stdout, NULL, _IOLBF, 0);
     if (have_replay) {
         IMP.echo_log = verbose;
         IMP.context = "replay";
         importer_set_mode(MODE_COUNT);
-        run_sequence(replay, max_calls);
+        run_counted(replay, max_calls);
         printf("seed %llu: %d violations\n", replay, IMP.n_violations);
         return IMP.n_violations ? 1 : 0;
     }
-    importer_set_mode(MODE_EXIT);
     IMP.quiet = 1;
-    Child *running = calloc((size_t)jobs, sizeof *running);
-    long by_kind[N_KINDS] = {0};
-    unsigned long long next = first, done = 0, failed = 0;
-    int active = 0, printed = 0;
+    Tally tally = {{0}, 0, 0, max_print};
+    unsigned long long done = seeds;
     const double t0 = monotonic_seconds();
-    char line[2048];
-    while (done < seeds) {
-        while (active < jobs && next < first + seeds) {
-            int slot = 0;
-            while (running[slot].pid) slot++;
-            fflush(stdout);
-            const pid_t pid = fork();
+    if (!fork_sequences) run_in_process(first, seeds, max_calls, timeout, &tally, argc, argv);
+#ifndef _WIN32
+    else {
+        importer_set_mode(MODE_EXIT);
+        Child *running = calloc((size_t)jobs, sizeof *running);
+        unsigned long long next = first;
+        int active = 0;
+        done = 0;
+        while (done < seeds) {
+            while (active < jobs && next < first + seeds) {
+                int slot = 0;
+                while (running[slot].pid) slot++;
+                fflush(stdout);
+                const pid_t pid = fork();
+                if (pid < 0) {
+                    perror("fork");
+                    return 2;
+                }
+                if (pid == 0) {
+                    char ctx[64];
+                    snprintf(ctx, sizeof ctx, "seed %llu", next);
+                    IMP.context = ctx;
+                    run_counted(next, max_calls);
+                    fflush(stdout);
+                    _exit(0);
+                }
+                running[slot] = (Child){pid, next, monotonic_seconds(), 0};
+                next++;
+                active++;
+            }
+            int status;
+            const pid_t pid = waitpid(-1, &status, WNOHANG);
+            if (pid == 0 || (pid < 0 && errno == EINTR)) {
+                const double t = monotonic_seconds();
+                for (int i = 0; i < jobs; i++)
+                    if (running[i].pid && !running[i].killed && t - running[i].started > timeout) {
+                        kill(running[i].pid, SIGKILL);
+                        running[i].killed = 1;
+                    }
+                usleep(200);
+                continue;
+            }
             if (pid < 0) {
-                perror("fork");
+                perror("waitpid");
                 return 2;
             }
-            if (pid == 0) {
-                char ctx[64];
-                snprintf(ctx, sizeof ctx, "seed %llu", next);
-                IMP.context = ctx;
-                run_sequence(next, max_calls);
-                _exit(0);
-            }
-            running[slot] = (Child){pid, next, monotonic_seconds(), 0};
-            next++;
-            active++;
+            int slot = 0;
+            while (slot < jobs && running[slot].pid != pid) slot++;
+            if (slot == jobs) continue;
+            const Child ch = running[slot];
+            running[slot].pid = 0;
+            active--;
+            done++;
+            ViolationKind kind = V_NONE;
+            if (ch.killed) kind = V_HANG;
+            else if (WIFSIGNALED(status)) kind = V_CRASH;
+            else if (WEXITSTATUS(status) >= KIND_EXIT_BASE && WEXITSTATUS(status) < KIND_EXIT_BASE + N_KINDS)
+                kind = (ViolationKind)(WEXITSTATUS(status) - KIND_EXIT_BASE);
+            else if (WEXITSTATUS(status) != 0) kind = V_OTHER;
+            if (kind == V_NONE) continue;
+            report_failure(&tally, ch.seed, kind,
+                           kind == V_CRASH ? (WTERMSIG(status) == SIGSEGV ? " (SIGSEGV)" : " (signal)") : "", argc, argv);
         }
-        int status;
-        const pid_t pid = waitpid(-1, &status, WNOHANG);
-        if (pid == 0 || (pid < 0 && errno == EINTR)) {
-            const double t = monotonic_seconds();
-            for (int i = 0; i < jobs; i++)
-                if (running[i].pid && !running[i].killed && t - running[i].started > timeout) {
-                    kill(running[i].pid, SIGKILL);
-                    running[i].killed = 1;
-                }
-            usleep(200);
-            continue;
-        }
-        if (pid < 0) {
-            perror("waitpid");
-            return 2;
-        }
-        int slot = 0;
-        while (slot < jobs && running[slot].pid != pid) slot++;
-        if (slot == jobs) continue;
-        const Child ch = running[slot];
-        running[slot].pid = 0;
-        active--;
-        done++;
-        ViolationKind kind = V_NONE;
-        if (ch.killed) kind = V_HANG;
-        else if (WIFSIGNALED(status)) kind = V_CRASH;
-        else if (WEXITSTATUS(status) >= KIND_EXIT_BASE && WEXITSTATUS(status) < KIND_EXIT_BASE + N_KINDS)
-            kind = (ViolationKind)(WEXITSTATUS(status) - KIND_EXIT_BASE);
-        else if (WEXITSTATUS(status) != 0) kind = V_OTHER;
-        if (kind == V_NONE) continue;
-        failed++;
-        by_kind[kind]++;
-        if (printed++ < max_print)
-            printf("FAIL seed %llu: %s%s; replay: %s\n", (unsigned long long)ch.seed, kind_names[kind],
-                   kind == V_CRASH ? (WTERMSIG(status) == SIGSEGV ? " (SIGSEGV)" : " (signal)") : "",
-                   replay_line(line, sizeof line, argc, argv, ch.seed));
+        free(running);
     }
+#endif
     const double elapsed = monotonic_seconds() - t0;
+    const unsigned long long failed = tally.failed;
     printf("fuzz: %llu sequences (seeds %llu..%llu) in %.1f s on %d jobs, %llu failed", done, first, first + seeds - 1,
            elapsed, jobs, failed);
     for (int k = 1; k < N_KINDS; k++)
-        if (by_kind[k]) printf(", %s %ld", kind_names[k], by_kind[k]);
+        if (tally.by_kind[k]) printf(", %s %ld", kind_names[k], tally.by_kind[k]);
     printf("\n");
     printf("%llu passed, %llu failed\n", done - failed, failed);
-    free(running);
     return failed ? 1 : 0;
+}
+
+static void report_failure(Tally *t, uint64_t seed, ViolationKind kind, const char *detail, int argc, char **argv) {
+    char line[2048];
+    t->failed++;
+    t->by_kind[kind]++;
+    if (t->printed++ < t->max_print)
+        printf("FAIL seed %llu: %s%s; replay: %s\n", (unsigned long long)seed, kind_names[kind], detail,
+               replay_line(line, sizeof line, argc, argv, seed));
 }

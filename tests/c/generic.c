@@ -1,7 +1,6 @@
 /* Cases every FMU gets: they read what they need from the variable list. */
 #include <float.h>
 #include <limits.h>
-#include <malloc.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
@@ -10,6 +9,7 @@
 #include <string.h>
 
 #include "me_loop.h"
+#include "platform.h"
 #include "models.h"
 #include "profile.h"
 #include "trust.h"
@@ -1113,11 +1113,6 @@ static void case_cross_variant_state(const void *arg) {
 
 /* ------------------------------------------------------------ memory */
 
-static size_t heap_in_use(void) {
-    const struct mallinfo2 mi = mallinfo2();
-    return mi.uordblks + mi.hblkhd;
-}
-
 static void one_cycle(fmi2Type type) {
     fmi2Component c = start_instance(type, 0.0, NULL, 0);
     if (!c) {
@@ -1145,9 +1140,9 @@ static void one_cycle(fmi2Type type) {
 static void case_memory_cycles(const void *arg) {
     const Arg *a = arg;
     for (int i = 0; i < 20; i++) one_cycle(a->type);
-    const size_t before = heap_in_use();
+    const size_t before = platform_heap_in_use();
     for (int i = 0; i < OPT.cycles; i++) one_cycle(a->type);
-    const size_t after = heap_in_use();
+    const size_t after = platform_heap_in_use();
     if (OPT.heap_check && before && after > before + 4096)
         violation(V_MEMORY, "the heap in use grew by %zu bytes over %d instantiate/free and FMU-state cycles",
                   after - before, OPT.cycles);
@@ -1304,7 +1299,10 @@ static const double STEPS_QUICK[] = {NAN, 1e20};
 /* ------------------------------------- stiffness profiles (FMUs with nLevels) */
 
 /* A fixed sequence of numbers in [0, 1) for the profiles (xorshift64*). */
-static uint64_t profile_rng = 0x9E3779B97F4A7C15ULL;
+/* seeded at the start of each case that draws from it, so a case draws the same levels whether it
+ * runs in a forked child or after other cases in one process (win64) */
+#define PROFILE_SEED 0x9E3779B97F4A7C15ULL
+static uint64_t profile_rng = PROFILE_SEED;
 static double profile_uniform(void) {
     profile_rng ^= profile_rng >> 12, profile_rng ^= profile_rng << 25, profile_rng ^= profile_rng >> 27;
     return (double)((profile_rng * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
@@ -1345,6 +1343,7 @@ static void case_profile_64(const void *arg) {
     const Arg *a = arg;
     static Profile p;
     static double r1[VARS_MAX], r2[VARS_MAX];
+    profile_rng = PROFILE_SEED;
     profile_random(&p, 64, 0.7, profile_uniform);
     profile_settings(&p, 0);
     if (!profile_run(a->variant, p.settings, p.n_settings, r1)) return;

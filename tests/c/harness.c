@@ -1,22 +1,28 @@
 /* The importer test program: runs every registered case in a forked child
- * with a time limit and prints one line per case and a summary.
+ * with a time limit and prints one line per case and a summary. On win64,
+ * which has no fork, every case runs in this process under a watchdog thread
+ * (platform.h): a hang or a crash ends the run with a FAIL line naming the case.
  *
  *   harness --vars build/M.vars --fmu-dir build/ctest/M [--lib M.so]
  *           [--timeout S] [--cycles N] [--jobs J] [--quick] [--generic-only] [--no-heap-check] [--no-fork]
- *           [--leak-check-children] [--filter TEXT] [--list] [--echo-log] [--verbose]
+ *           [--leak-check-children] [--filter TEXT] [--list] [--echo-log] [--verbose] [--digest]
  *
  * Exit status 0 when every case passed. */
 #include <errno.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 #include <time.h>
+#ifndef _WIN32
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+#endif
 
 #include "cases.h"
+#include "digest.h"
 #include "models.h"
+#include "platform.h"
 
 HarnessOptions OPT = {10000, 0, 1};
 const ModelTable *MODEL;
@@ -29,6 +35,7 @@ typedef struct {
 
 static Case *cases;
 static int leak_check_children;
+static int print_digest; /* --digest: one line per case, the fingerprint of the FMU's answers (digest.h) */
 static int n_cases, cap_cases;
 
 void register_case(const char *name, CaseFn fn, const void *arg) {
@@ -52,7 +59,10 @@ static int run_here(const Case *k) {
     IMP.n_violations = 0;
     IMP.n_alloc = IMP.n_free = 0;
     IMP.bytes_live = 0;
+    digest_take();
     k->fn(k->arg);
+    /* the case's number too: names need not be unique, and forked children print in any order */
+    if (print_digest) printf("digest %016llx %d %s\n", (unsigned long long)digest_take(), (int)(k - cases), k->name);
     if (IMP.n_alloc != IMP.n_free || IMP.bytes_live != 0)
         violation(V_MEMORY, "the FMU's allocateMemory/freeMemory calls do not balance: %ld allocations, %ld frees, "
                             "%zu bytes live",
@@ -60,6 +70,7 @@ static int run_here(const Case *k) {
     return IMP.n_violations;
 }
 
+#ifndef _WIN32
 typedef struct {
     pid_t pid;
     int index;
@@ -103,10 +114,11 @@ static int judge(const Case *k, int status, int killed, double timeout) {
     if (code == VALGRIND_EXIT_CODE) printf("  FAIL [memory] %s: valgrind reported errors (see above)\n", k->name);
     return code != 0;
 }
+#endif
 
 static void usage(void) {
     fprintf(stderr, "usage: harness --vars FILE --fmu-dir DIR [--lib SO] [--timeout S] [--cycles N] [--jobs J] [--quick] [--generic-only]\n"
-                    "               [--no-heap-check] [--no-fork] [--leak-check-children] [--filter TEXT] [--list]\n");
+                    "               [--no-heap-check] [--no-fork] [--leak-check-children] [--filter TEXT] [--list] [--digest]\n");
     exit(2);
 }
 
@@ -131,12 +143,20 @@ int main(int argc, char **argv) {
         else if (!strcmp(a, "--leak-check-children")) leak_check_children = 1;
         else if (!strcmp(a, "--list")) list = 1;
         else if (!strcmp(a, "--verbose")) verbose = 1;
+        else if (!strcmp(a, "--digest")) print_digest = 1;
         else if (!strcmp(a, "--echo-log")) IMP.echo_log = 1;
         else usage();
     }
     if (!vars || (!dir && !lib) || jobs < 1) usage();
+    if (!PLATFORM_CAN_FORK && (jobs > 1 || leak_check_children)) {
+        fprintf(stderr, "harness: --jobs above 1 and --leak-check-children need fork, which this platform lacks "
+                        "(every case runs in this process)\n");
+        return 2;
+    }
+    if (!PLATFORM_CAN_FORK) fork_cases = 0, OPT.heap_check = 0;
     const int echo = IMP.echo_log;
     if (importer_load(lib, vars, dir)) return 2;
+    if (print_digest) digest_install(&IMP.api);
     IMP.echo_log = echo;
     importer_set_mode(MODE_COUNT);
     setvbuf(stdout, NULL, _IOLBF, 0);
@@ -150,7 +170,9 @@ int main(int argc, char **argv) {
     const double t0 = monotonic_seconds();
     /* static: reachable from every child, so valgrind's leak check there is clean */
     static int *selected;
+#ifndef _WIN32
     static Running *pool;
+#endif
     selected = calloc((size_t)n_cases + 1, sizeof *selected);
     int n_selected = 0;
     for (int i = 0; i < n_cases; i++)
@@ -159,16 +181,20 @@ int main(int argc, char **argv) {
         for (int i = 0; i < n_selected; i++) printf("%s\n", cases[selected[i]].name);
         return 0;
     }
+#ifndef _WIN32
     pool = calloc((size_t)jobs, sizeof *pool);
+#endif
     int next = 0, active = 0;
     while (next < n_selected || active > 0) {
         if (!fork_cases) {
             const Case *k = &cases[selected[next++]];
             const double t = monotonic_seconds();
-            /* in process a hang ends the whole run, by SIGALRM */
-            alarm((unsigned)(timeout + 0.999));
+            /* in process a hang ends the whole run (SIGALRM, or win64's watchdog with a FAIL line) */
+            platform_watchdog_arm(timeout, k->name, KIND_EXIT_BASE + V_HANG);
             run++;
-            if (run_here(k)) {
+            const int n_violations = run_here(k);
+            platform_watchdog_disarm();
+            if (n_violations) {
                 failed++;
                 printf("FAIL %s (%.2f s)\n", k->name, monotonic_seconds() - t);
             } else {
@@ -177,6 +203,7 @@ int main(int argc, char **argv) {
             }
             continue;
         }
+#ifndef _WIN32
         while (active < jobs && next < n_selected) {
             int slot = 0;
             while (pool[slot].pid) slot++;
@@ -199,7 +226,7 @@ int main(int argc, char **argv) {
                     kill(pool[i].pid, SIGKILL);
                     pool[i].killed = 1;
                 }
-            usleep(1000);
+            platform_sleep_ms(1);
             continue;
         }
         int slot = 0;
@@ -216,8 +243,11 @@ int main(int argc, char **argv) {
             passed++;
             if (verbose) printf("ok %s (%.2f s)\n", k->name, monotonic_seconds() - r.started);
         }
+#endif
     }
+#ifndef _WIN32
     free(pool);
+#endif
     free(selected);
     if (list) return 0;
     printf("harness: %s, %s model table, %d cases in %.1f s\n", IMP.vars.model, MODEL ? "with its" : "no",

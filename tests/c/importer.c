@@ -1,13 +1,13 @@
 #include "importer.h"
 
-#include <dlfcn.h>
+#include "platform.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <unistd.h>
 
 Importer IMP;
 
@@ -82,7 +82,8 @@ void violation(ViolationKind kind, const char *fmt, ...) {
         printf("  FAIL [%s] %s: %s\n", kind_names[kind], IMP.context ? IMP.context : "", buf);
         fflush(stdout);
     }
-    if (IMP.mode == MODE_EXIT) _exit(KIND_EXIT_BASE + kind);
+    if (IMP.mode == MODE_EXIT) _Exit(KIND_EXIT_BASE + kind);
+    if (IMP.mode == MODE_JUMP) longjmp(*IMP.jump, KIND_EXIT_BASE + kind);
 }
 
 const char *status_name(fmi2Status s) {
@@ -114,7 +115,7 @@ void expect_refused(const char *fn, fmi2Status s) {
 /* ------------------------------------------------------------ loading */
 
 static const char *default_library(const char *unpacked, char *buf, size_t n) {
-    snprintf(buf, n, "%s/binaries/linux64/%s.so", unpacked, IMP.vars.model);
+    snprintf(buf, n, "%s/binaries/%s/%s%s", unpacked, PLATFORM_BINARY_DIR, IMP.vars.model, PLATFORM_LIBRARY_SUFFIX);
     return buf;
 }
 
@@ -130,15 +131,18 @@ int importer_load(const char *library, const char *vars_file, const char *unpack
         library = default_library(unpacked_dir, path, sizeof path);
     }
     char absolute[1100];
-    const char *dir = unpacked_dir ? unpacked_dir : ".";
-    if (!realpath(dir, absolute)) snprintf(absolute, sizeof absolute, "%s", dir);
-    snprintf(IMP.resource_uri, sizeof IMP.resource_uri, "file://%s/resources", absolute);
-    IMP.api.handle = dlopen(library, RTLD_NOW | RTLD_LOCAL);
+    platform_absolute_path(unpacked_dir ? unpacked_dir : ".", absolute, sizeof absolute);
+    /* a URI's path has forward slashes and starts with one (win64: file:///Z:/...) */
+    for (char *p = absolute; *p; p++)
+        if (*p == '\\') *p = '/';
+    snprintf(IMP.resource_uri, sizeof IMP.resource_uri, "file://%s%s/resources", absolute[0] == '/' ? "" : "/", absolute);
+    char why[512] = "";
+    IMP.api.handle = platform_open_library(library, why, sizeof why);
     if (!IMP.api.handle) {
-        fprintf(stderr, "dlopen %s: %s\n", library, dlerror());
+        fprintf(stderr, "loading %s: %s\n", library, why);
         return -1;
     }
-#define CTEST_LOAD(name) IMP.api.name = (fmi2##name##TYPE *)dlsym(IMP.api.handle, "fmi2" #name);
+#define CTEST_LOAD(name) IMP.api.name = (fmi2##name##TYPE *)platform_symbol(IMP.api.handle, "fmi2" #name);
     FMI2_FUNCTIONS(CTEST_LOAD)
 #undef CTEST_LOAD
     /* functions every FMU has; the type-specific ones are checked where used */

@@ -13,6 +13,7 @@
 #ifndef CTEST_IMPORTER_H
 #define CTEST_IMPORTER_H
 
+#include <setjmp.h>
 #include <stddef.h>
 
 #include "fmi2FunctionTypes.h"
@@ -56,7 +57,9 @@ enum { KIND_EXIT_BASE = 40 };
 
 extern const char *const kind_names[N_KINDS];
 
-typedef enum { MODE_COUNT, MODE_EXIT } ViolationMode;
+/* what a violation does: count it and go on; end the process with KIND_EXIT_BASE + kind (a forked
+ * child); or longjmp to IMP.jump with that value (in process, where there is no fork) */
+typedef enum { MODE_COUNT, MODE_EXIT, MODE_JUMP } ViolationMode;
 
 typedef struct {
     Fmi2Api api;
@@ -74,6 +77,7 @@ typedef struct {
     int n_violations;
     int by_kind[N_KINDS];
     const char *context; /* printed with violations: the case or the call sequence */
+    jmp_buf *jump;       /* MODE_JUMP's way back */
     int quiet;
 } Importer;
 
@@ -84,7 +88,13 @@ extern Importer IMP;
 int importer_load(const char *library, const char *vars_file, const char *unpacked_dir);
 void importer_set_mode(ViolationMode mode);
 
-void violation(ViolationKind kind, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* printf-checked arguments; on win64 the C99 printf of mingw (__USE_MINGW_ANSI_STDIO), not msvcrt's */
+#ifdef _WIN32
+#define CTEST_PRINTF(f, a) __attribute__((format(gnu_printf, f, a)))
+#else
+#define CTEST_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#endif
+void violation(ViolationKind kind, const char *fmt, ...) CTEST_PRINTF(2, 3);
 
 /* Logger bookkeeping: mark before a call, then ask whether it logged. */
 void mark_log(void);
