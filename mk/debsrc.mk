@@ -4,6 +4,8 @@
 #   $(DEBSRC)/<name>/.extracted   the unpacked source (Debian patches applied), downloaded once
 
 DEBSRC := build/debsrc
+# the key the source list below is signed-by; apt-get source unpacks with dpkg-dev (mk/win64.mk)
+APT_PACKAGES += debian-archive-keyring
 DEBSRC_SUITE := deb-src [signed-by=/usr/share/keyrings/debian-archive-keyring.gpg] http://deb.debian.org/debian bookworm main
 DEBSRC_APT = -o Dir::Etc::SourceList=$(abspath $(DEBSRC))/sources.list -o Dir::Etc::SourceParts=$(abspath $(DEBSRC))/sources.list.d \
   -o Dir::State::Lists=$(abspath $(DEBSRC))/lists -o Dir::Cache=$(abspath $(DEBSRC))/cache -o Debug::NoLocking=1

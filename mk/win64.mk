@@ -5,7 +5,9 @@
 #   build/sundials-win64/.installed   the cross-built SUNDIALS (built once, then cached)
 #   build/win64/crossrun.exe           tests/c/crossrun.c for win64 (build/win64/crossrun for linux64)
 
-APT_PACKAGES += gcc-mingw-w64-x86-64-win32 wine64 cmake dpkg-dev
+# wine: the `wine` command the recipes and tests call (wine64 only recommends it, and an apt set up
+# without recommends, as container images often are, leaves it out)
+APT_PACKAGES += gcc-mingw-w64-x86-64-win32 wine64 wine cmake dpkg-dev
 
 SUNDIALS_WIN64 := build/sundials-win64
 # only what the FMUs link: CVODE, the serial vector, the dense matrix and solver, Newton

@@ -81,7 +81,8 @@ def test_the_one_accepted_non_finite_read_is_exactly_inf_with_a_logged_warning(t
     program = tmp_path / "rule_check"
     c = ROOT / "tests" / "c"
     subprocess.run(["gcc", "-std=c11", "-D_GNU_SOURCE", "-Wall", "-Wextra", "-Werror", f"-I{c}", f"-I{fmi_include}",
-                    "-o", str(program), str(c / "rule_check.c"), str(c / "importer.c"), str(c / "vars.c"), "-ldl",
+                    "-o", str(program), str(c / "rule_check.c"), str(c / "importer.c"), str(c / "vars.c"),
+                    str(c / "platform.c"), "-ldl",
                     "-lm"], check=True)
     out = subprocess.run([str(program)], capture_output=True, text=True)
     print(out.stdout)
