@@ -33,7 +33,8 @@ ctest-win64-build: $(CTEST_WIN64_PROGRAMS) $(WIN64_DIR)/wineprefix/.created
 
 # The wine server is started first and kept for 30 s after its last client (-p 30), so each of
 # the runs below starts in about 0.4 s instead of 2 s; its helper processes get /dev/null, not
-# a pipe of this recipe, which they would hold open.
+# a pipe of this recipe, which they would hold open. One model at a time: run two at a time on
+# the loaded machine (load 18), SpurGearTorsional's probe omega_h = 1e6 overran the 5 s limit.
 ctest-win64: ctest ctest-win64-build
 	@status=0; \
 	$(WINE_ENV) wineserver -p 30 < /dev/null > /dev/null 2>&1; \

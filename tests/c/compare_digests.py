@@ -52,7 +52,8 @@ def main(argv: list[str]) -> int:
     problems = compare(reference, other, every_key)
     for p in problems[:20]:
         print(f"  DIFFER {label}: {p}")
-    print(f"{label}: {len(other) - len(problems)} of {len(other)} bit-identical")
+    same = sum(1 for key, value in other.items() if reference.get(key) == value)
+    print(f"{label}: {same} of {len(other)} bit-identical" + (f", {len(problems)} problems" if problems else ""))
     return 1 if problems else 0
 
 
