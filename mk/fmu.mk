@@ -18,6 +18,9 @@ FMU_CFLAGS = -std=c11 -fPIC -fvisibility=hidden -Wall -Wextra -Werror -DFMU_WITH
 # value-safe optimization only (no fast-math): results bit-identical to -O2, the
 # exact solver 15 % fewer instructions (fmu_build/README.md, "Cost per period")
 FMU_OPTFLAGS := -O3 -flto -fno-math-errno
+# folders a model may add to its FMU's root, copied as they are: extra/ (layered standards such as
+# fmi-ls-ref) and terminalsAndIcons/ (flange terminals; FMI 2.0.4 allows the FMI 3.0 file)
+FMU_OPTIONAL_FOLDERS := extra terminalsAndIcons
 FMUS := $(patsubst fmu_build/%/modelDescription.xml,%,$(wildcard fmu_build/*/modelDescription.xml))
 FMU_FILES := $(FMUS:%=build/%.fmu)
 
@@ -34,7 +37,7 @@ fmu_common_files = $(wildcard $(FMU_COMMON)/*.h) $(filter $(FMU_COMMON)/%,$(call
 fmu: $(FMU_FILES)
 
 .SECONDEXPANSION:
-build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/* fmu_build/$$*/extra/*/*) \
+build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/* fmu_build/$$*/extra/*/* fmu_build/$$*/terminalsAndIcons/*) \
              fmu_build/%/modelDescription.xml $(FMU_COMMON_FILES) $(FMU_SHARED_FILES) mk/fmu.mk \
              $$(SUNDIALS_STATIC) $$(call portm_sundials,win64) $$(call portm_lib,win64) $$(PORTM_HEADER)
 	@rm -rf build/$*.dir && mkdir -p build/$*.dir/binaries/linux64 build/$*.dir/binaries/win64 build/$*.dir/sources build/$*.dir/documentation
@@ -45,6 +48,6 @@ build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/docum
 	cp fmu_build/$*/modelDescription.xml build/$*.dir/
 	cp fmu_build/$*/*.c fmu_build/$*/*.h $(call fmu_common_files,$*) $(FMU_SHARED_FILES) build/$*.dir/sources/
 	cp fmu_build/$*/documentation/* build/$*.dir/documentation/
-	if [ -d fmu_build/$*/extra ]; then cp -r fmu_build/$*/extra build/$*.dir/; fi
-	cd build/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation $$(ls -d extra 2>/dev/null)
+	for folder in $(FMU_OPTIONAL_FOLDERS); do if [ -d fmu_build/$*/$$folder ]; then cp -r fmu_build/$*/$$folder build/$*.dir/; fi; done
+	cd build/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation $$(ls -d $(FMU_OPTIONAL_FOLDERS) 2>/dev/null)
 	@echo "built $@"

@@ -1,0 +1,27 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<!-- Terminals of TorsionalCoupling (issue 18 item 3), the FMI 3.0 "Terminals and Icons" file that FMI 2.0.4 allows in an
+     FMU's terminalsAndIcons/ folder (fmiVersion is the version of this file's schema, fmi3TerminalsAndIcons.xsd).
+     One terminal per rotational flange, the same pairs as TorsionalCoupling_OspModelDescription.xml's AngularMechanicalPorts.
+     terminalKind: the Modelica connector a flange is (Modelica.Mechanics.Rotational.Interfaces.Flange; its
+     potential is the angle phi, its flow the cut torque tau), so a Modelica-aware importer knows the kind.
+     matchingRule plug: two flanges connect member by member (memberName tau to tau, w to w), and only if both
+     have the same members. An absolute angle is not a member: no flange this one mates with has one, and plug
+     would refuse the pair.
+     variableKind of a torque: "inflow" if a positive value is a torque the outside applies to this FMU through the
+     flange, "outflow" if it is a torque this FMU applies to the outside (Modelica's sign of a flange's tau); the
+     speed is a potential, "signal". Connecting an outflow to an inflow is then a plain assignment.
+     make fmu ships this file in build/TorsionalCoupling.fmu. -->
+<fmiTerminalsAndIcons fmiVersion="3.0">
+  <Terminals>
+    <Terminal name="flange1" matchingRule="plug" terminalKind="Modelica.Mechanics.Rotational.Interfaces.Flange" description="End 1: speed w1 in, torque tau1 out">
+      <!-- tau1 is the torque of the coupling on the body at end 1 (INTERFACE.md): outflow -->
+      <TerminalMemberVariable variableName="tau1" memberName="tau" variableKind="outflow"/>
+      <TerminalMemberVariable variableName="w1" memberName="w" variableKind="signal"/>
+    </Terminal>
+    <Terminal name="flange2" matchingRule="plug" terminalKind="Modelica.Mechanics.Rotational.Interfaces.Flange" description="End 2: speed w2 in, torque tau2 out">
+      <!-- tau2 is the torque of the coupling on the body at end 2 (INTERFACE.md): outflow -->
+      <TerminalMemberVariable variableName="tau2" memberName="tau" variableKind="outflow"/>
+      <TerminalMemberVariable variableName="w2" memberName="w" variableKind="signal"/>
+    </Terminal>
+  </Terminals>
+</fmiTerminalsAndIcons>
