@@ -21,6 +21,10 @@ FMU_OPTFLAGS := -O3 -flto -fno-math-errno
 # folders a model may add to its FMU's root, copied as they are: extra/ (layered standards such as
 # fmi-ls-ref) and terminalsAndIcons/ (flange terminals; FMI 2.0.4 allows the FMI 3.0 file)
 FMU_OPTIONAL_FOLDERS := extra terminalsAndIcons
+# documentation/index.html of every FMU: the committed prose of fmu_build/<Model>/documentation/ with the
+# variables table of its modelDescription.xml and a plot of its reference result (where it ships one), generated
+# here so that they cannot drift (the venv's fmpy and matplotlib, hence the order-only $(STAMP))
+FMU_DOC_TOOL := tools/fmu_documentation.py
 FMUS := $(patsubst fmu_build/%/modelDescription.xml,%,$(wildcard fmu_build/*/modelDescription.xml))
 FMU_FILES := $(FMUS:%=build/%.fmu)
 
@@ -38,8 +42,8 @@ fmu: $(FMU_FILES)
 
 .SECONDEXPANSION:
 build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/documentation/* fmu_build/$$*/extra/*/* fmu_build/$$*/terminalsAndIcons/*) \
-             fmu_build/%/modelDescription.xml $(FMU_COMMON_FILES) $(FMU_SHARED_FILES) mk/fmu.mk \
-             $$(SUNDIALS_STATIC) $$(call portm_sundials,win64) $$(call portm_lib,win64) $$(PORTM_HEADER)
+             fmu_build/%/modelDescription.xml $(FMU_COMMON_FILES) $(FMU_SHARED_FILES) mk/fmu.mk $(FMU_DOC_TOOL) \
+             $$(SUNDIALS_STATIC) $$(call portm_sundials,win64) $$(call portm_lib,win64) $$(PORTM_HEADER) | $(STAMP)
 	@rm -rf build/$*.dir && mkdir -p build/$*.dir/binaries/linux64 build/$*.dir/binaries/win64 build/$*.dir/sources build/$*.dir/documentation
 	gcc $(FMU_CFLAGS) $(FMU_OPTFLAGS) -Ifmu_build/$* -I$(FMU_COMMON) -I$(FMU_SHARED) -shared -o build/$*.dir/binaries/linux64/$*.so \
 	  $(call fmu_c_sources,$*) -Wl,--exclude-libs,ALL -Wl,--no-undefined $(SUNDIALS_STATIC) -lm
@@ -48,6 +52,7 @@ build/%.fmu: $$(wildcard fmu_build/$$*/*.c fmu_build/$$*/*.h fmu_build/$$*/docum
 	cp fmu_build/$*/modelDescription.xml build/$*.dir/
 	cp fmu_build/$*/*.c fmu_build/$*/*.h $(call fmu_common_files,$*) $(FMU_SHARED_FILES) build/$*.dir/sources/
 	cp fmu_build/$*/documentation/* build/$*.dir/documentation/
+	$(PY) $(FMU_DOC_TOOL) $* build/$*.dir/documentation
 	for folder in $(FMU_OPTIONAL_FOLDERS); do if [ -d fmu_build/$*/$$folder ]; then cp -r fmu_build/$*/$$folder build/$*.dir/; fi; done
 	cd build/$*.dir && rm -f ../$*.fmu && zip -q -r ../$*.fmu modelDescription.xml binaries sources documentation $$(ls -d $(FMU_OPTIONAL_FOLDERS) 2>/dev/null)
 	@echo "built $@"
