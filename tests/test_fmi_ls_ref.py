@@ -1,9 +1,11 @@
-"""SpurGearPair's reference result inside the FMU (FMI-LS-REF; issue 18 item 4).
+"""The reference results inside the FMUs (FMI-LS-REF; issue 18 item 4): SpurGearPair's, then DriveMotor's and ShaftLoad's.
 
 The FMU carries extra/org.fmi-standard.fmi-ls-ref/ (tools/write_fmi_ls_ref.py): the manifest, checked here by
 hand against the layered standard's rules (the project ships no copy of its schema), the parameter set (SSP 1.0 .ssv)
 and the result CSV, computed by pysim's scipy DOP853 oracle, not by the FMU. The test reads only what the FMU
-ships, re-simulates it with fmpy (Co-Simulation, both solvers) and compares.
+ships, re-simulates it with fmpy (Co-Simulation, both solvers) and compares. DriveMotor's and ShaftLoad's
+(tools/write_drivetrain_ref.py) are the exact solutions of their linear equations (mpmath expm); the FMU's
+run is compared with them, and they with a second oracle (closed form, scipy DOP853).
 """
 
 from __future__ import annotations
@@ -106,3 +108,87 @@ def test_cross_check_layout_passes_fmpys_validator_and_reruns(shipped, platform)
     res = simulate_fmu(str(model_dir / "SpurGearPair.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
                        stop_time=opts["StopTime"], output_interval=opts["StepSize"], output=["X", "V"])
     assert max(np.max(np.abs(res["X"] - ref[:, 1])), np.max(np.abs(res["V"] - ref[:, 2]))) < TOLERANCE[2]
+
+
+# ---------------------------------------------------------------- the drivetrain FMUs (tools/write_drivetrain_ref.py)
+#: FMUs whose reference is the exact solution of their linear equations (mpmath expm), with the largest
+#: difference of the FMU's own run from it, relative to each column's largest magnitude. Measured
+#: (default parameters, fmpy Co-Simulation at the CSV's interval): DriveMotor 5.6e-16, ShaftLoad 6.5e-14.
+LINEAR = {"DriveMotor": 1e-14, "ShaftLoad": 1e-12}
+#: the CSV against a second oracle: DriveMotor's closed form (numpy, expm1) to rounding; ShaftLoad's scipy DOP853 at
+#: rtol = 1e-13 (measured: 1.4e-16 and 2.2e-13 relative to each column's largest magnitude)
+ORACLE_TOLERANCE = {"DriveMotor": 1e-14, "ShaftLoad": 2e-12}
+
+
+def _shipped_by(model: str) -> dict[str, bytes]:
+    fmu = ROOT / "build" / f"{model}.fmu"
+    assert fmu.exists(), f"{fmu} is missing: `make fmu` builds it"
+    with zipfile.ZipFile(fmu) as z:
+        return {n.removeprefix(LS_DIR): z.read(n) for n in z.namelist() if n.startswith(LS_DIR) and not n.endswith("/")}
+
+
+def _reference(shipped) -> tuple[dict[str, float], list[str], np.ndarray]:
+    """The run's parameter set, the result's column names and its rows, from what the FMU ships."""
+    roles = {r.get("role"): r.get("source") for r in _manifest(shipped).findall("Related")}
+    params = {p.get("name"): float(p.find("ssv:Real", SSV).get("value"))
+              for p in etree.fromstring(shipped[roles["parameter"]]).iterfind(".//ssv:Parameter", SSV)}
+    lines = shipped[roles["result"]].decode().split()
+    return params, lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+
+
+def _relative_error(got: np.ndarray, ref: np.ndarray) -> float:
+    """Largest difference over the rows, each column relative to its largest magnitude."""
+    return float(np.max(np.abs(got - ref) / np.max(np.abs(ref), axis=0)))
+
+
+def test_the_fmus_that_ship_a_reference_are_all_checked():
+    shipped = {p.parents[2].name for p in (ROOT / "fmu_build").glob("*/extra/org.fmi-standard.fmi-ls-ref/fmi-ls-manifest.xml")}
+    assert shipped == {"SpurGearPair", *LINEAR}
+
+
+@pytest.mark.parametrize("model", sorted(LINEAR))
+def test_drivetrain_manifest_follows_the_standard(model):
+    shipped = _shipped_by(model)
+    assert _manifest_problems(_manifest(shipped), shipped) == []
+    params, columns, ref = _reference(shipped)
+    assert columns[0] == "time" and len(ref) > 100
+    assert f"{model}_ref.csv" in shipped
+
+
+@pytest.mark.parametrize("model", sorted(LINEAR))
+def test_drivetrain_fmu_reproduces_its_reference_result(model):
+    params, columns, ref = _reference(_shipped_by(model))
+    interval = ref[1, 0] - ref[0, 0]
+    res = simulate_fmu(str(ROOT / "build" / f"{model}.fmu"), fmi_type="CoSimulation", start_values=params,
+                       stop_time=ref[-1, 0], output_interval=interval, output=columns[1:])
+    assert len(res) == len(ref)
+    np.testing.assert_allclose(res["time"], ref[:, 0], rtol=1e-12, atol=1e-15)
+    got = np.column_stack([res[c] for c in columns[1:]])
+    error = _relative_error(got[1:], ref[1:, 1:])
+    print(f"{model}: FMU {error:.3g} from the shipped reference")
+    assert error < LINEAR[model], f"{model}: {error:.3g} from the shipped reference"
+
+
+def _oracle(model: str, params: dict[str, float], t: np.ndarray) -> np.ndarray:
+    """The reference run by a method other than the generator's expm."""
+    if model == "DriveMotor":  # L i' = U - R i - kt w, J = 0: i(t) = i0 e^(-R t/L) + (U - kt w)/R (1 - e^(-R t/L))
+        assert params["J"] == 0
+        a = params["R"] / params["L"]
+        i = params["i_start"] * np.exp(-a * t) - (params["U"] - params["kt"] * params["w"]) / params["R"] * np.expm1(-a * t)
+        return np.column_stack([i, params["kt"] * i])
+    from scipy.integrate import solve_ivp
+
+    c, d, J, w, TL = (params[k] for k in ("c", "d", "J", "w", "TL"))
+    sol = solve_ivp(lambda _, x: [w - x[1], (c * x[0] - d * x[1] - TL) / J], (0.0, t[-1]),
+                    [params["twist_start"], params["wL_start"]], method="DOP853", t_eval=t, rtol=1e-13, atol=1e-16)
+    assert sol.success
+    return np.column_stack([sol.y[0], sol.y[1], -c * sol.y[0]])
+
+
+@pytest.mark.parametrize("model", sorted(LINEAR))
+def test_drivetrain_reference_agrees_with_an_independent_oracle(model):
+    params, columns, ref = _reference(_shipped_by(model))
+    error = _relative_error(_oracle(model, params, ref[:, 0])[1:], ref[1:, 1:])
+    print(f"{model}: reference {error:.3g} from the oracle")
+    assert error < ORACLE_TOLERANCE[model], f"{model}: the shipped reference is {error:.3g} from the oracle"
+    assert np.all(np.ptp(ref[:, 1:], axis=0) > 0)  # every column moves: the comparison means something

@@ -1,0 +1,128 @@
+"""Write DriveMotor's and ShaftLoad's reference results in the FMI-LS-REF layout (issue 18 item 4).
+
+Usage: python tools/write_drivetrain_ref.py   (writes fmu_build/{DriveMotor,ShaftLoad}/extra/org.fmi-standard.fmi-ls-ref/)
+
+Run on purpose, like a golden file, not by the build; mk/fmu.mk ships the folder in the FMU. Each run is
+the FMU at its start values (parameters, start state, and the inputs held at their start values for the
+whole run, as the parameter set parameters.ssv states), from time 0:
+
+- DriveMotor (J = 0, locked flange w = 0, U = 81 V): the armature current rising to U/R over about five
+  time constants L/R = 1 ms; columns i, tau.
+- ShaftLoad (w = 0, load torque TL = 40 N.m): the shaft winding up against the load and ringing at
+  sqrt(c/J) = 316 rad/s, lightly damped; columns twist, wL, tau.
+
+The reference is not the FMU's output: both models are linear with constant inputs, x' = A x + b, and
+each sample is the exact solution x(t) = expm(M t) [x0; 1], M = [[A, b], [0, 0]], in mpmath at 40 digits,
+rounded to double. tests/test_fmi_ls_ref.py re-simulates the FMU with fmpy from what it ships, and checks
+the CSV against a second, independent oracle (closed form for DriveMotor, scipy's DOP853 for ShaftLoad).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mpmath as mp
+from lxml import etree
+
+ROOT = Path(__file__).resolve().parents[1]
+LS_REF = Path("extra") / "org.fmi-standard.fmi-ls-ref"
+DIGITS = 40
+
+MANIFEST = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiReferences xmlns:fmi-ls="http://fmi-standard.org/fmi-ls-manifest"
+    fmi-ls:fmi-ls-name="org.fmi-standard.fmi-ls-ref" fmi-ls:fmi-ls-version="1.0.0-alpha.1"
+    fmi-ls:fmi-ls-description="Layered Standard providing information on related files included in an FMU.">
+  <Related type="application/x-ssp-parameter-set" source="parameters.ssv" role="parameter"
+      description="Parameters of the reference run: every parameter and input at its start value, the inputs held there for the whole run"/>
+  <Related type="text/csv" source="{model}_ref.csv" role="result"
+      description="Reference result of the run with parameters.ssv from time 0 to {stop!r}, {n} samples: {columns} of the exact solution of the linear equations (mpmath expm at {digits} digits, not this FMU), rounded to double"/>
+</fmiReferences>
+"""
+SSV_HEAD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="reference">
+  <ssv:Parameters>
+"""
+SSV_TAIL = """  </ssv:Parameters>
+</ssv:ParameterSet>
+"""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """One model's reference run: sampled every ``step`` for ``samples`` intervals."""
+
+    model: str
+    step: float
+    samples: int
+    columns: tuple[str, ...]
+
+
+REFERENCES = (
+    Reference("DriveMotor", 1e-4, 100, ("i", "tau")),
+    Reference("ShaftLoad", 5e-4, 200, ("twist", "wL", "tau")),
+)
+
+
+def start_values(model: str) -> dict[str, float]:
+    """Start values of every parameter and input of ``model``'s modelDescription.xml (the run's setting)."""
+    md = etree.parse(str(ROOT / "fmu_build" / model / "modelDescription.xml"))
+    values = {}
+    for variable in md.iterfind("ModelVariables/ScalarVariable"):
+        if variable.get("causality") in ("parameter", "input"):
+            values[variable.get("name")] = float(variable[0].get("start"))
+    return values
+
+
+def _system(model: str, p: dict[str, float]):
+    """x0, M (augmented with the constant input) and the outputs of ``model`` at the setting ``p``."""
+    v = {k: mp.mpf(x) for k, x in p.items()}
+    if model == "DriveMotor":
+        if p["J"] != 0:
+            raise SystemExit("write_drivetrain_ref: DriveMotor's reference is the J = 0 form (one state)")
+        # L i' = U - R i - kt w
+        M = mp.matrix([[-v["R"] / v["L"], (v["U"] - v["kt"] * v["w"]) / v["L"]], [0, 0]])
+        x0 = mp.matrix([v["i_start"], 1])
+        return x0, M, lambda x: (x[0], v["kt"] * x[0])
+    if model == "ShaftLoad":
+        # twist' = w - wL; J wL' = c twist - d wL - TL; tau = -c twist
+        M = mp.matrix([[0, -1, v["w"]], [v["c"] / v["J"], -v["d"] / v["J"], -v["TL"] / v["J"]], [0, 0, 0]])
+        x0 = mp.matrix([v["twist_start"], v["wL_start"], 1])
+        return x0, M, lambda x: (x[0], x[1], -v["c"] * x[0])
+    raise SystemExit(f"write_drivetrain_ref: no equations for {model}")
+
+
+def solve(ref: Reference) -> list[tuple[float, ...]]:
+    """Rows (time, outputs...) of ``ref``'s run, exact to the double rounding."""
+    with mp.workdps(DIGITS):
+        x0, M, outputs = _system(ref.model, start_values(ref.model))
+        rows = []
+        for k in range(ref.samples + 1):
+            t = k * ref.step  # the double an importer's k-th communication point is
+            x = mp.expm(M * mp.mpf(t)) * x0
+            rows.append((t, *(float(y) for y in outputs(x))))
+    return rows
+
+
+def write(ref: Reference) -> Path:
+    out = ROOT / "fmu_build" / ref.model / LS_REF
+    out.mkdir(parents=True, exist_ok=True)
+    rows = solve(ref)
+    (out / f"{ref.model}_ref.csv").write_text(
+        "\n".join([",".join(("time",) + ref.columns)] + [",".join(repr(x) for x in row) for row in rows]) + "\n")
+    (out / "fmi-ls-manifest.xml").write_text(MANIFEST.format(
+        model=ref.model, stop=rows[-1][0], n=len(rows), columns=", ".join(ref.columns), digits=DIGITS))
+    params = "".join(f'    <ssv:Parameter name="{name}"><ssv:Real value="{value!r}"/></ssv:Parameter>\n'
+                     for name, value in start_values(ref.model).items())
+    (out / "parameters.ssv").write_text(SSV_HEAD + params + SSV_TAIL)
+    return out
+
+
+def main() -> None:
+    for ref in REFERENCES:
+        out = write(ref)
+        print(f"wrote {out.relative_to(ROOT)} ({ref.samples + 1} samples)")
+
+
+if __name__ == "__main__":
+    main()
