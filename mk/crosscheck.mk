@@ -1,19 +1,25 @@
-# SpurGearPair in the FMI cross-check layout (issue 18 item 4): fmus/2.0/cs/<platform>/pysim/<version>/SpurGearPair/
-# with the FMU, its _ref.csv (the reference result the FMU ships under extra/org.fmi-standard.fmi-ls-ref/),
-# _ref.opt and ReadMe.md (fmu_build/SpurGearPair/cross-check/), for linux64 and win64, in build/cross-check/.
+# The FMUs with a reference in the FMI cross-check layout (issue 18 item 4): fmus/2.0/cs/<platform>/pysim/<version>/<Model>/
+# with the FMU, its _ref.csv (the reference result the FMU ships under extra/org.fmi-standard.fmi-ls-ref/), and the
+# committed fmu_build/<Model>/cross-check/ files (_ref.opt, ReadMe.md, _in.csv for FMUs with inputs), for linux64 and
+# win64, in build/cross-check/. A model takes part by having fmu_build/<Model>/cross-check/ReadMe.md.
 
 CROSSCHECK_VERSION := 0.1
-crosscheck_dir = build/cross-check/fmus/2.0/cs/$(1)/pysim/$(CROSSCHECK_VERSION)/SpurGearPair
-CROSSCHECK_SRC := fmu_build/SpurGearPair/cross-check
-CROSSCHECK_REF := fmu_build/SpurGearPair/extra/org.fmi-standard.fmi-ls-ref/SpurGearPair_ref.csv
+CROSSCHECK_PLATFORMS := linux64 win64
+CROSSCHECK_MODELS := $(patsubst fmu_build/%/cross-check/,%,$(dir $(wildcard fmu_build/*/cross-check/ReadMe.md)))
+# $(call crosscheck_dir,platform,Model)
+crosscheck_dir = build/cross-check/fmus/2.0/cs/$(1)/pysim/$(CROSSCHECK_VERSION)/$(2)
+crosscheck_ref = fmu_build/$(1)/extra/org.fmi-standard.fmi-ls-ref/$(1)_ref.csv
 
 .PHONY: cross-check
-cross-check: $(foreach p,linux64 win64,$(call crosscheck_dir,$(p))/.assembled)
+cross-check: $(foreach p,$(CROSSCHECK_PLATFORMS),$(foreach m,$(CROSSCHECK_MODELS),$(call crosscheck_dir,$(p),$(m))/.assembled))
 TEST_PREREQUISITES += cross-check
 
-build/cross-check/fmus/2.0/cs/%/pysim/$(CROSSCHECK_VERSION)/SpurGearPair/.assembled: build/SpurGearPair.fmu $(CROSSCHECK_REF) \
-  $(wildcard $(CROSSCHECK_SRC)/*) mk/crosscheck.mk
-	rm -rf $(@D) && mkdir -p $(@D)
-	cp build/SpurGearPair.fmu $(CROSSCHECK_SRC)/SpurGearPair_ref.opt $(CROSSCHECK_SRC)/ReadMe.md $(@D)/
-	cp $(CROSSCHECK_REF) $(@D)/SpurGearPair_ref.csv
-	touch $@
+# $(call crosscheck_rule,platform,Model)
+define crosscheck_rule
+$(call crosscheck_dir,$(1),$(2))/.assembled: build/$(2).fmu $(call crosscheck_ref,$(2)) $(wildcard fmu_build/$(2)/cross-check/*) mk/crosscheck.mk
+	rm -rf $$(@D) && mkdir -p $$(@D)
+	cp build/$(2).fmu fmu_build/$(2)/cross-check/* $$(@D)/
+	cp $(call crosscheck_ref,$(2)) $$(@D)/$(2)_ref.csv
+	touch $$@
+endef
+$(foreach p,$(CROSSCHECK_PLATFORMS),$(foreach m,$(CROSSCHECK_MODELS),$(eval $(call crosscheck_rule,$(p),$(m)))))

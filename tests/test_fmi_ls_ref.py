@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import simulate_fmu
+from fmpy import read_model_description, simulate_fmu
 from lxml import etree
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -192,3 +192,27 @@ def test_drivetrain_reference_agrees_with_an_independent_oracle(model):
     print(f"{model}: reference {error:.3g} from the oracle")
     assert error < ORACLE_TOLERANCE[model], f"{model}: the shipped reference is {error:.3g} from the oracle"
     assert np.all(np.ptp(ref[:, 1:], axis=0) > 0)  # every column moves: the comparison means something
+
+
+@pytest.mark.parametrize("platform", ["linux64", "win64"])
+@pytest.mark.parametrize("model", sorted(LINEAR))
+def test_drivetrain_cross_check_layout_passes_fmpys_validator_and_reruns(model, platform):
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+    from fmpy.util import read_csv, read_ref_opt_file
+
+    model_dir = CROSS_CHECK / platform / "pysim" / "0.1" / model
+    assert model_dir.is_dir(), f"{model_dir} is missing: `make cross-check` assembles it (mk/crosscheck.mk)"
+    assert validate_test_fmu(str(model_dir)) == []
+    assert (model_dir / f"{model}_ref.csv").read_bytes() == _shipped_by(model)[f"{model}_ref.csv"]
+    opts = read_ref_opt_file(str(model_dir / f"{model}_ref.opt"))
+    _, columns, ref = _reference(_shipped_by(model))
+    assert opts["StopTime"] == ref[-1, 0] and opts["StepSize"] == ref[1, 0] - ref[0, 0]
+    # a cross-check run knows only the .opt file and the _in.csv, which must name every input
+    inputs = read_csv(str(model_dir / f"{model}_in.csv"))
+    md_inputs = [v.name for v in read_model_description(str(model_dir / f"{model}.fmu")).modelVariables
+                 if v.causality == "input"]
+    assert list(inputs.dtype.names[1:]) == md_inputs
+    res = simulate_fmu(str(model_dir / f"{model}.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
+                       stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs, output=columns[1:])
+    got = np.column_stack([res[c] for c in columns[1:]])
+    assert _relative_error(got[1:], ref[1:, 1:]) < LINEAR[model]

@@ -1,6 +1,7 @@
 """Write DriveMotor's and ShaftLoad's reference results in the FMI-LS-REF layout (issue 18 item 4).
 
-Usage: python tools/write_drivetrain_ref.py   (writes fmu_build/{DriveMotor,ShaftLoad}/extra/org.fmi-standard.fmi-ls-ref/)
+Usage: python tools/write_drivetrain_ref.py   (writes fmu_build/{DriveMotor,ShaftLoad}/extra/org.fmi-standard.fmi-ls-ref/
+and the run's files of the FMI cross-check layout, fmu_build/<Model>/cross-check/<Model>_ref.opt and _in.csv)
 
 Run on purpose, like a golden file, not by the build; mk/fmu.mk ships the folder in the FMU. Each run is
 the FMU at its start values (parameters, start state, and the inputs held at their start values for the
@@ -118,9 +119,26 @@ def write(ref: Reference) -> Path:
     return out
 
 
+def write_cross_check(ref: Reference) -> Path:
+    """<Model>_ref.opt and <Model>_in.csv of the FMI cross-check layout (mk/crosscheck.mk adds the FMU,
+    the _ref.csv above and the committed ReadMe.md): the same run, every input held at its start value."""
+    out = ROOT / "fmu_build" / ref.model / "cross-check"
+    out.mkdir(parents=True, exist_ok=True)
+    stop = ref.samples * ref.step
+    (out / f"{ref.model}_ref.opt").write_text(
+        f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {ref.step!r}\nRelTol, 1e-10\n")
+    md = etree.parse(str(ROOT / "fmu_build" / ref.model / "modelDescription.xml"))
+    inputs = {v.get("name"): float(v[0].get("start")) for v in md.iterfind("ModelVariables/ScalarVariable")
+              if v.get("causality") == "input"}
+    rows = [",".join(("time", *inputs))] + [",".join(repr(x) for x in (t, *inputs.values())) for t in (0.0, stop)]
+    (out / f"{ref.model}_in.csv").write_text("\n".join(rows) + "\n")
+    return out
+
+
 def main() -> None:
     for ref in REFERENCES:
         out = write(ref)
+        write_cross_check(ref)
         print(f"wrote {out.relative_to(ROOT)} ({ref.samples + 1} samples)")
 
 
