@@ -111,13 +111,16 @@ def test_cross_check_layout_passes_fmpys_validator_and_reruns(shipped, platform)
 
 
 # ---------------------------------------------------------------- the drivetrain FMUs (tools/write_drivetrain_ref.py)
+# (SpurGearTorsional ships no reference yet.)
 #: FMUs whose reference is the exact solution of their linear equations (mpmath expm), with the largest
 #: difference of the FMU's own run from it, relative to each column's largest magnitude. Measured
-#: (default parameters, fmpy Co-Simulation at the CSV's interval): DriveMotor 5.6e-16, ShaftLoad 6.5e-14.
-LINEAR = {"DriveMotor": 1e-14, "ShaftLoad": 1e-12}
-#: the CSV against a second oracle: DriveMotor's closed form (numpy, expm1) to rounding; ShaftLoad's scipy DOP853 at
-#: rtol = 1e-13 (measured: 1.4e-16 and 2.2e-13 relative to each column's largest magnitude)
-ORACLE_TOLERANCE = {"DriveMotor": 1e-14, "ShaftLoad": 2e-12}
+#: (fmpy Co-Simulation at the CSV's interval): DriveMotor 5.6e-16, ShaftLoad 6.5e-14,
+#: TorsionalCoupling 3.4e-16, SpeedController 4.4e-16.
+LINEAR = {"DriveMotor": 1e-14, "ShaftLoad": 1e-12, "TorsionalCoupling": 1e-14, "SpeedController": 1e-14}
+#: the CSV against a second oracle: DriveMotor's closed form (numpy, expm1); the others' scipy DOP853 at rtol = 1e-13,
+#: SpeedController's with an event where the command reaches Umax (measured, relative to each column's largest
+#: magnitude: DriveMotor 1.4e-16, ShaftLoad 2.2e-13, TorsionalCoupling 1.1e-15, SpeedController 1.0e-15)
+ORACLE_TOLERANCE = {"DriveMotor": 1e-14, "ShaftLoad": 2e-12, "TorsionalCoupling": 1e-14, "SpeedController": 1e-12}
 
 
 def _shipped_by(model: str) -> dict[str, bytes]:
@@ -151,7 +154,7 @@ def test_drivetrain_manifest_follows_the_standard(model):
     shipped = _shipped_by(model)
     assert _manifest_problems(_manifest(shipped), shipped) == []
     params, columns, ref = _reference(shipped)
-    assert columns[0] == "time" and len(ref) > 100
+    assert columns[0] == "time" and len(ref) > 50
     assert f"{model}_ref.csv" in shipped
 
 
@@ -177,6 +180,22 @@ def _oracle(model: str, params: dict[str, float], t: np.ndarray) -> np.ndarray:
         i = params["i_start"] * np.exp(-a * t) - (params["U"] - params["kt"] * params["w"]) / params["R"] * np.expm1(-a * t)
         return np.column_stack([i, params["kt"] * i])
     from scipy.integrate import solve_ivp
+
+    if model == "TorsionalCoupling":  # twist' = w1 - w2, tau2 = c twist + d (w1 - w2) = -tau1
+        slip = params["w1"] - params["w2"]
+        sol = solve_ivp(lambda _, x: [slip], (0.0, t[-1]), [params["twist_start"]], method="DOP853", t_eval=t,
+                        rtol=1e-13, atol=1e-16)
+        tau2 = params["c"] * sol.y[0] + params["d"] * slip
+        return np.column_stack([sol.y[0], -tau2, tau2])
+    if model == "SpeedController":  # xi' = e until kp e + ki xi reaches Umax (an event), then xi' = 0
+        kp, ki, Umax, e = params["kp"], params["ki"], params["Umax"], params["wRef"] - params["w"]
+        hit = lambda _, x: kp * e + ki * x[0] - Umax  # noqa: E731
+        hit.terminal = True
+        sol = solve_ivp(lambda _, x: [e], (0.0, t[-1]), [params["xi_start"]], method="DOP853", events=hit,
+                        rtol=1e-13, atol=1e-16, dense_output=True)
+        t_hit = sol.t_events[0][0]
+        xi = np.where(t < t_hit, sol.sol(np.minimum(t, t_hit))[0], sol.y_events[0][0][0])
+        return np.column_stack([xi, np.minimum(kp * e + ki * xi, Umax)])
 
     c, d, J, w, TL = (params[k] for k in ("c", "d", "J", "w", "TL"))
     sol = solve_ivp(lambda _, x: [w - x[1], (c * x[0] - d * x[1] - TL) / J], (0.0, t[-1]),

@@ -3,7 +3,7 @@
     fmi-ls:fmi-ls-name="org.fmi-standard.fmi-ls-ref" fmi-ls:fmi-ls-version="1.0.0-alpha.1"
     fmi-ls:fmi-ls-description="Layered Standard providing information on related files included in an FMU.">
   <Related type="application/x-ssp-parameter-set" source="parameters.ssv" role="parameter"
-      description="Parameters of the reference run: every parameter and input at its start value, the inputs held there for the whole run"/>
+      description="Parameters of the reference run: every parameter and input (start values), the inputs held for the whole run"/>
   <Related type="text/csv" source="ShaftLoad_ref.csv" role="result"
-      description="Reference result of the run with parameters.ssv from time 0 to 0.1, 201 samples: twist, wL, tau of the exact solution of the linear equations (mpmath expm at 40 digits, not this FMU), rounded to double"/>
+      description="Reference result of the run with parameters.ssv from time 0 to 0.1, 201 samples: twist, wL, tau of the exact solution (mpmath expm of the linear equations at 40 digits, not this FMU), rounded to double"/>
 </fmiReferences>
