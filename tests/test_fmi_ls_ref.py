@@ -111,7 +111,6 @@ def test_cross_check_layout_passes_fmpys_validator_and_reruns(shipped, platform)
 
 
 # ---------------------------------------------------------------- the drivetrain FMUs (tools/write_drivetrain_ref.py)
-# (SpurGearTorsional ships no reference yet.)
 #: FMUs whose reference is the exact solution of their linear equations (mpmath expm), with the largest
 #: difference of the FMU's own run from it, relative to each column's largest magnitude. Measured
 #: (fmpy Co-Simulation at the CSV's interval): DriveMotor 5.6e-16, ShaftLoad 6.5e-14,
@@ -146,7 +145,7 @@ def _relative_error(got: np.ndarray, ref: np.ndarray) -> float:
 
 def test_the_fmus_that_ship_a_reference_are_all_checked():
     shipped = {p.parents[2].name for p in (ROOT / "fmu_build").glob("*/extra/org.fmi-standard.fmi-ls-ref/fmi-ls-manifest.xml")}
-    assert shipped == {"SpurGearPair", *LINEAR}
+    assert shipped == {"SpurGearPair", "SpurGearTorsional", *LINEAR}
 
 
 @pytest.mark.parametrize("model", sorted(LINEAR))
@@ -235,3 +234,32 @@ def test_drivetrain_cross_check_layout_passes_fmpys_validator_and_reruns(model, 
                        stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs, output=columns[1:])
     got = np.column_stack([res[c] for c in columns[1:]])
     assert _relative_error(got[1:], ref[1:, 1:]) < LINEAR[model]
+
+
+# ---------------------------------------------------------------- SpurGearTorsional (tools/write_torsional_ref.py)
+#: largest difference of the FMU's run from its reference (pysim's DOP853 drivetrain reference at rtol = 1e-12,
+#: itself 8.9e-12 from the same at rtol = 1e-13), relative to each column's largest magnitude, by solver.
+#: Measured: 8.9e-12 with the exact solver, 6.2e-9 with CVODE at its default rtol = 1e-10.
+TORSIONAL_TOLERANCE = {2: 5e-11, 1: 3e-8}
+
+
+def test_torsional_manifest_follows_the_standard():
+    shipped = _shipped_by("SpurGearTorsional")
+    assert _manifest_problems(_manifest(shipped), shipped) == []
+    params, columns, ref = _reference(shipped)
+    assert columns == ["time", "phi1", "w1", "phi2", "w2", "x"]
+    assert params["tau2"] == -params["rb2"] / params["rb1"] * params["tau1"]
+
+
+@pytest.mark.parametrize("solver", [2, 1], ids=["exact", "cvode"])
+def test_torsional_fmu_reproduces_its_reference_result(solver):
+    fmu = ROOT / "build" / "SpurGearTorsional.fmu"
+    params, columns, ref = _reference(_shipped_by("SpurGearTorsional"))
+    res = simulate_fmu(str(fmu), fmi_type="CoSimulation", start_values={**params, "solver": solver},
+                       stop_time=ref[-1, 0], output_interval=ref[1, 0] - ref[0, 0], output=columns[1:] + ["nContact"])
+    assert len(res) == len(ref)
+    np.testing.assert_allclose(res["time"], ref[:, 0], rtol=1e-12, atol=1e-15)
+    error = _relative_error(np.column_stack([res[c] for c in columns[1:]])[1:], ref[1:, 1:])
+    print(f"SpurGearTorsional solver {solver}: FMU {error:.3g} from the shipped reference")
+    assert error < TORSIONAL_TOLERANCE[solver], f"solver {solver}: {error:.3g} from the shipped reference"
+    assert res["nContact"][-1] >= 2  # the run leaves contact and comes back: the events are compared too
