@@ -1,11 +1,14 @@
-"""The reference results inside the FMUs (FMI-LS-REF; issue 18 item 4): SpurGearPair's, then DriveMotor's and ShaftLoad's.
+"""The reference results inside the FMUs (FMI-LS-REF; issue 18 item 4): SpurGearPair's, the drivetrain FMUs'
+(DriveMotor, ShaftLoad, TorsionalCoupling, SpeedController) and SpurGearTorsional's.
 
 The FMU carries extra/org.fmi-standard.fmi-ls-ref/ (tools/write_fmi_ls_ref.py): the manifest, checked here by
 hand against the layered standard's rules (the project ships no copy of its schema), the parameter set (SSP 1.0 .ssv)
 and the result CSV, computed by pysim's scipy DOP853 oracle, not by the FMU. The test reads only what the FMU
-ships, re-simulates it with fmpy (Co-Simulation, both solvers) and compares. DriveMotor's and ShaftLoad's
-(tools/write_drivetrain_ref.py) are the exact solutions of their linear equations (mpmath expm); the FMU's
-run is compared with them, and they with a second oracle (closed form, scipy DOP853).
+ships, re-simulates it with fmpy (Co-Simulation, both solvers) and compares. The drivetrain FMUs'
+(tools/write_drivetrain_ref.py) are exact solutions (mpmath: expm of the linear equations, the controller's
+piecewise-linear closed form); the FMU's run is compared with them, and they with a second oracle (closed form,
+scipy DOP853), also in the FMI cross-check layout. SpurGearTorsional's (tools/write_torsional_ref.py) is pysim's
+DOP853 drivetrain reference with constant flange torques; the FMU's run with both solvers is compared with it.
 """
 
 from __future__ import annotations
