@@ -5,7 +5,8 @@ Checked as shipped in build/<Model>.fmu: against the FMI 3.0 schema fmpy install
 a flange's torque and speed have opposite causalities, the members are the OSP AngularMechanicalPort
 pairs of <Model>_OspModelDescription.xml), and by use: fmu_manipulation_toolbox's plug matcher,
 joining the drivetrain's flanges terminal to terminal, must give exactly the variable connections of
-the committed ssp/Drivetrain/SystemStructure.ssd, each joining an "outflow" torque to an "inflow" one.
+the committed ssp/Drivetrain/SystemStructure.ssd, each joining an "outflow" torque to an "inflow" one, and a
+toolbox container wired by terminal names must run bit-identically to one wired variable by variable.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import zipfile
 from pathlib import Path
 
 import fmpy
+import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmu_manipulation_toolbox.terminals import Terminals
@@ -127,3 +129,51 @@ def test_plug_refuses_a_flange_with_other_members(tmp_path):
     shaft = _terminals("ShaftLoad", tmp_path)
     shaft["flange"].members["phi"] = "twist"
     assert gear["flange2"].connect(shaft["flange"]) == []
+
+
+#: the signals compared between the two containers (embedded FMU, variable)
+CONTAINER_SIGNALS = (("DriveMotor", "i"), ("SpurGearTorsional", "w1"), ("SpurGearTorsional", "w2"),
+                     ("SpurGearTorsional", "x"), ("ShaftLoad", "twist"), ("ShaftLoad", "wL"))
+
+
+def _container(directory: Path, name: str, by_terminals: bool) -> Path:
+    """The drivetrain (motor with J = 0, gear pair, shaft and load, at their start values) as an
+    fmu-manipulation-toolbox container, its flanges joined by terminal names or variable by variable."""
+    import contextlib
+    import io
+    import logging
+
+    from fmu_manipulation_toolbox.assembly import AssemblyNode
+
+    logging.getLogger("fmu_manipulation_toolbox").setLevel(logging.CRITICAL)
+    node = AssemblyNode(name, step_size=1e-4, auto_link=False, auto_input=False, auto_output=False)
+    for model in ("DriveMotor", "SpurGearTorsional", "ShaftLoad"):
+        node.add_fmu(f"{model}.fmu")
+    if by_terminals:
+        node.add_link("DriveMotor.fmu", "flange", "SpurGearTorsional.fmu", "flange1")
+        node.add_link("ShaftLoad.fmu", "flange", "SpurGearTorsional.fmu", "flange2")
+    else:
+        node.add_link("DriveMotor.fmu", "tau", "SpurGearTorsional.fmu", "tau1")
+        node.add_link("SpurGearTorsional.fmu", "w1", "DriveMotor.fmu", "w")
+        node.add_link("ShaftLoad.fmu", "tau", "SpurGearTorsional.fmu", "tau2")
+        node.add_link("SpurGearTorsional.fmu", "w2", "ShaftLoad.fmu", "w")
+    for model, variable in CONTAINER_SIGNALS:
+        node.add_output(f"{model}.fmu", variable, f"{model}_{variable}")
+    with contextlib.redirect_stdout(io.StringIO()):
+        node.make_fmu(directory)
+    return directory / name
+
+
+def test_a_container_wired_by_terminals_runs_as_one_wired_by_variables(tmp_path):
+    """The issue's check: fmu-manipulation-toolbox joins two flanges given by terminal name (its plug
+    rule), and the container runs bit-identically to the one wired by the four variable links."""
+    from fmpy import simulate_fmu
+
+    for model in ("DriveMotor", "SpurGearTorsional", "ShaftLoad"):
+        (tmp_path / f"{model}.fmu").write_bytes((ROOT / "build" / f"{model}.fmu").read_bytes())
+    keys = [f"{model}_{variable}" for model, variable in CONTAINER_SIGNALS]
+    runs = [simulate_fmu(str(_container(tmp_path, name, by_terminals)), stop_time=0.02, output_interval=1e-4, output=keys)
+            for name, by_terminals in (("ByTerminals.fmu", True), ("ByVariables.fmu", False))]
+    for key in keys:
+        assert runs[0][key].tobytes() == runs[1][key].tobytes(), f"{key} differs"
+        assert np.ptp(runs[0][key]) > 0, f"{key} does not move: the comparison means nothing"
