@@ -86,6 +86,20 @@ class RunResult:
     def __getitem__(self, key: str) -> np.ndarray:
         return self.values[key]
 
+    @classmethod
+    def from_rows(cls, engine: str, times: Sequence[float], rows: Sequence[Sequence[float]],
+                  signals: Sequence[Signal], wall: float) -> "RunResult":
+        """The result of a master's loop: one row of ``signals`` samples per communication point."""
+        data = np.asarray(rows, float)
+        return cls(engine, np.asarray(times), {signal_key(s): data[:, j] for j, s in enumerate(signals)}, wall)
+
+
+def end_instances(instances) -> None:
+    """Terminate and free the fmpy instances of a Python master (objects with an ``fmu`` attribute)."""
+    for i in instances:
+        i.fmu.terminate()
+        i.fmu.freeInstance()
+
 
 def signal_key(signal: Signal) -> str:
     """Column name of a sampled signal."""

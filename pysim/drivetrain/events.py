@@ -31,11 +31,10 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi3 import FMU3Slave
 
-from pysim.drivetrain.engines import RunResult, Signal, _n_steps, signal_key
+from pysim.drivetrain.engines import RunResult, Signal, _n_steps, end_instances
 from pysim.drivetrain.system import System
 from pysim.fmu.logging import FmuLog
 
@@ -187,10 +186,5 @@ def run_events(system: System, signals: Sequence[Signal], step: float, stop: flo
         times.append(t)
         rows.append([inst[c].get(v) for c, v in signals])
     wall = time.perf_counter() - wall
-    for i in inst.values():
-        i.fmu.terminate()
-        i.fmu.freeInstance()
-    data = np.asarray(rows, float)
-    result = RunResult("fmi3-events" if events else "fmi3-hold", np.asarray(times),
-                       {signal_key(s): data[:, j] for j, s in enumerate(signals)}, wall)
-    return result, log
+    end_instances(inst.values())
+    return RunResult.from_rows("fmi3-events" if events else "fmi3-hold", times, rows, signals, wall), log

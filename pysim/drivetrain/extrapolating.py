@@ -15,11 +15,10 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 
-import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from pysim.drivetrain.engines import RunResult, Signal, _n_steps, signal_key
+from pysim.drivetrain.engines import RunResult, Signal, _n_steps, end_instances
 from pysim.drivetrain.system import System
 
 
@@ -69,9 +68,5 @@ def run_extrapolating(system: System, signals: Sequence[Signal], step: float, st
         times.append(t)
         rows.append([inst[c].get(v) for c, v in signals])
     wall = time.perf_counter() - wall
-    for i in inst.values():
-        i.fmu.terminate()
-        i.fmu.freeInstance()
-    data = np.asarray(rows, float)
-    name = "jacobi-hold" if hold else "jacobi-extrapolating"
-    return RunResult(name, np.asarray(times), {signal_key(s): data[:, j] for j, s in enumerate(signals)}, wall)
+    end_instances(inst.values())
+    return RunResult.from_rows("jacobi-hold" if hold else "jacobi-extrapolating", times, rows, signals, wall)

@@ -34,6 +34,21 @@ class ContinuationError(RuntimeError):
     """The corrector failed at the start of a branch."""
 
 
+def check_arclength_steps(ds_min: float, ds: float, ds_max: float, max_steps: int) -> None:
+    """Refuse pseudo-arclength step settings that cannot work (one sentence naming the values).
+
+    Raises
+    ------
+    ValueError
+        Unless ``0 < ds_min <= ds <= ds_max`` and ``max_steps`` is a whole number >= 1.
+    """
+    if not (0 < ds_min <= ds <= ds_max):
+        raise ValueError(f"steps ds_min = {ds_min!r}, ds = {ds!r}, ds_max = {ds_max!r} are not "
+                         "allowed: 0 < ds_min <= ds <= ds_max")
+    if not (isinstance(max_steps, int) and max_steps >= 1):
+        raise ValueError(f"max_steps = {max_steps!r} is not allowed: a whole number >= 1")
+
+
 @dataclass(frozen=True)
 class ContinuationSettings:
     """Step control and limits of a continuation run.
@@ -68,11 +83,7 @@ class ContinuationSettings:
     jacobian: str = "auto"
 
     def __post_init__(self) -> None:
-        if not (0 < self.ds_min <= self.ds <= self.ds_max):
-            raise ValueError(f"steps ds_min = {self.ds_min!r}, ds = {self.ds!r}, ds_max = {self.ds_max!r} are not "
-                             "allowed: 0 < ds_min <= ds <= ds_max")
-        if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
-            raise ValueError(f"max_steps = {self.max_steps!r} is not allowed: a whole number >= 1")
+        check_arclength_steps(self.ds_min, self.ds, self.ds_max, self.max_steps)
         if not (isinstance(self.max_points, int) and self.max_points >= 1):
             raise ValueError(f"max_points = {self.max_points!r} is not allowed: a whole number >= 1")
         if not (isinstance(self.max_period, int) and 1 <= self.max_period <= MAX_PERIOD):

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pysim.dynamics.curves.codim2 import CUSP, DEGENERATE_PD, LOCAL_GRAZING, test_values
+from pysim.dynamics.continuation.problem import check_arclength_steps
 from pysim.dynamics.curves.problem import CurveError, CurveProblem, CurveSpec, Solution, correct
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import resolve_jacobian
@@ -66,11 +67,7 @@ class CurveSettings:
     max_steps: int = 200
 
     def __post_init__(self) -> None:
-        if not (0 < self.ds_min <= self.ds <= self.ds_max):
-            raise ValueError(f"steps ds_min = {self.ds_min!r}, ds = {self.ds!r}, ds_max = {self.ds_max!r} are not "
-                             "allowed: 0 < ds_min <= ds <= ds_max")
-        if not (isinstance(self.max_steps, int) and self.max_steps >= 1):
-            raise ValueError(f"max_steps = {self.max_steps!r} is not allowed: a whole number >= 1")
+        check_arclength_steps(self.ds_min, self.ds, self.ds_max, self.max_steps)
 
 
 @dataclass(frozen=True)
