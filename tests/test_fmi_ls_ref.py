@@ -76,8 +76,7 @@ def test_manifest_follows_the_standard_and_names_files_the_fmu_ships(shipped):
 @pytest.mark.parametrize("solver", [2, 1], ids=["exact", "cvode"])
 def test_fmu_reproduces_its_reference_result(shipped, solver):
     roles = {r.get("role"): r.get("source") for r in _manifest(shipped).findall("Related")}
-    params = {p.get("name"): float(p.find("ssv:Real", SSV).get("value"))
-              for p in etree.fromstring(shipped[roles["parameter"]]).iterfind(".//ssv:Parameter", SSV)}
+    params = _parameter_set(shipped[roles["parameter"]])
     lines = shipped[roles["result"]].decode().split()
     assert lines[0] == "time,X,V"
     ref = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
@@ -132,11 +131,34 @@ def _shipped_by(model: str) -> dict[str, bytes]:
         return {n.removeprefix(LS_DIR): z.read(n) for n in z.namelist() if n.startswith(LS_DIR) and not n.endswith("/")}
 
 
+def _parameter_set(ssv: bytes) -> dict[str, float]:
+    """The values of an SSP 1.0 parameter set, each element one of ssv:Real, ssv:Integer, ssv:Boolean."""
+    values = {}
+    for p in etree.fromstring(ssv).iterfind(".//ssv:Parameter", SSV):
+        (element,) = list(p)
+        text = element.get("value")
+        values[p.get("name")] = float(text == "true") if element.tag.endswith("Boolean") else float(text)
+    return values
+
+
+def test_parameter_sets_type_every_value_as_the_model_description_does():
+    """An SSP importer applies a parameter set by type: ssv:Real for an Integer variable (solver, nLevels)
+    is refused or misread, so each element's type must be its variable's."""
+    checked = 0
+    for ssv in sorted(ROOT.glob("fmu_build/*/extra/org.fmi-standard.fmi-ls-ref/parameters.ssv")):
+        md = etree.parse(str(ssv.parents[2] / "modelDescription.xml"))
+        types = {v.get("name"): v[0].tag for v in md.iterfind("ModelVariables/ScalarVariable")}
+        for p in etree.parse(str(ssv)).iterfind(".//ssv:Parameter", SSV):
+            (element,) = list(p)
+            assert element.tag == f"{{{SSV['ssv']}}}{types[p.get('name')]}", (ssv, p.get("name"), element.tag)
+            checked += 1
+    assert checked > 50
+
+
 def _reference(shipped) -> tuple[dict[str, float], list[str], np.ndarray]:
     """The run's parameter set, the result's column names and its rows, from what the FMU ships."""
     roles = {r.get("role"): r.get("source") for r in _manifest(shipped).findall("Related")}
-    params = {p.get("name"): float(p.find("ssv:Real", SSV).get("value"))
-              for p in etree.fromstring(shipped[roles["parameter"]]).iterfind(".//ssv:Parameter", SSV)}
+    params = _parameter_set(shipped[roles["parameter"]])
     lines = shipped[roles["result"]].decode().split()
     return params, lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
 

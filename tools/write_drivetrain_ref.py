@@ -84,6 +84,26 @@ def start_values(model: str) -> dict[str, float]:
     return values
 
 
+def ssv_parameters(model: str, values: dict[str, float]) -> str:
+    """The ``ssv:Parameter`` elements of ``values``, each typed as the modelDescription types the variable
+    (an SSP importer refuses a Real value for an Integer or Boolean variable)."""
+    md = etree.parse(str(ROOT / "fmu_build" / model / "modelDescription.xml"))
+    types = {v.get("name"): v[0].tag for v in md.iterfind("ModelVariables/ScalarVariable")}
+    lines = []
+    for name, value in values.items():
+        kind = types[name]
+        if kind == "Real":
+            text = repr(float(value))
+        elif kind == "Integer" and float(value).is_integer():
+            text = str(int(value))
+        elif kind == "Boolean" and value in (0.0, 1.0):
+            text = "true" if value else "false"
+        else:
+            raise SystemExit(f"write_drivetrain_ref: {model}'s {name} is {kind}, not a value {value!r}")
+        lines.append(f'    <ssv:Parameter name="{name}"><ssv:{kind} value="{text}"/></ssv:Parameter>\n')
+    return "".join(lines)
+
+
 def setting(ref: Reference) -> dict[str, float]:
     """Every parameter and input of the run: start values, and ``ref.inputs`` where given."""
     values = start_values(ref.model)
@@ -157,9 +177,7 @@ def write(ref: Reference) -> Path:
     (out / "fmi-ls-manifest.xml").write_text(MANIFEST.format(
         model=ref.model, stop=rows[-1][0], n=len(rows), columns=", ".join(ref.columns), method=method,
         changed=f"start values, except {changed}" if changed else "start values"))
-    params = "".join(f'    <ssv:Parameter name="{name}"><ssv:Real value="{value!r}"/></ssv:Parameter>\n'
-                     for name, value in setting(ref).items())
-    (out / "parameters.ssv").write_text(SSV_HEAD + params + SSV_TAIL)
+    (out / "parameters.ssv").write_text(SSV_HEAD + ssv_parameters(ref.model, setting(ref)) + SSV_TAIL)
     return out
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from write_drivetrain_ref import LS_REF, ROOT, SSV_HEAD, SSV_TAIL, start_values
+from write_drivetrain_ref import LS_REF, ROOT, SSV_HEAD, SSV_TAIL, ssv_parameters, start_values
 
 from pysim.drivetrain.parameters import DrivetrainParameters
 from pysim.drivetrain.reference import DELTA, PHI1, W1, simulate
@@ -76,8 +76,7 @@ def main() -> None:
         "\n".join([",".join(("time",) + COLUMNS)] + [",".join(repr(v) for v in row) for row in rows]) + "\n")
     (out / "fmi-ls-manifest.xml").write_text(MANIFEST.format(
         model=MODEL, tau1=TAU1, tau2=tau2, phi1=phi1_start, stop=times[-1], n=N_PERIODS, per=PER_PERIOD, columns=", ".join(COLUMNS), rtol=RTOL))
-    (out / "parameters.ssv").write_text(SSV_HEAD + "".join(
-        f'    <ssv:Parameter name="{name}"><ssv:Real value="{value!r}"/></ssv:Parameter>\n' for name, value in setting.items()) + SSV_TAIL)
+    (out / "parameters.ssv").write_text(SSV_HEAD + ssv_parameters(MODEL, setting) + SSV_TAIL)
     print(f"wrote {out.relative_to(ROOT)} ({len(rows)} samples, {run.n_contact} contact changes)")
 
 
