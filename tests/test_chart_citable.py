@@ -3,7 +3,8 @@
 Oracles: for the Omega = 1.0, zeta = 0.02 cell, a brute-force run three times longer (3000 transient
 periods: the transient that repeats every 8 periods has died out) and the multipliers from central
 differences of the map (not the FMU's monodromy); for the file, the CF-1.10 rules on attributes checked
-one by one through xarray and netCDF4, and the FMU's SHA-256 computed here from its bytes.
+one by one through xarray and netCDF4, and again by the IOOS compliance-checker's cf:1.10 suite (strict
+criteria, units through UDUNITS-2), and the FMU's SHA-256 computed here from its bytes.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import netCDF4
 import numpy as np
 import pytest
 import xarray as xr
+from compliance_checker.runner import CheckSuite, ComplianceChecker
 
 from pysim.dynamics.analysis import analyse_point
 from pysim.dynamics.classify import MOTION_TYPES
@@ -75,6 +77,35 @@ def test_chart_file_follows_cf_1_10(chart):
             assert ds[coord].attrs["units"] == "1" and "dimensionless" in ds[coord].attrs["long_name"]
             assert "model parameter" not in ds[coord].attrs["long_name"]
         assert "per unit of dimensionless time" in ds["lle"].attrs["long_name"]
+
+
+def cf_check(path, report):
+    """The cf:1.10 suite of the IOOS compliance-checker on one file: (passed, the failed checks' messages)."""
+    CheckSuite.load_all_available_checkers()
+    passed, errors = ComplianceChecker.run_checker(
+        str(path), ["cf:1.10"], 0, "strict", output_filename=str(report), output_format="json"
+    )
+    assert not errors, f"compliance-checker could not check {path}"
+    result = json.loads(report.read_text())["cf:1.10"]
+    failed = [
+        (check["name"], check["msgs"])
+        for priority in ("high_priorities", "medium_priorities", "low_priorities")
+        for check in result[priority]
+        if check["value"][0] != check["value"][1]
+    ]
+    return passed, failed
+
+
+def test_chart_file_passes_the_cf_checker(chart, tmp_path):
+    passed, failed = cf_check(chart, tmp_path / "cf.json")
+    assert passed and not failed, failed
+    # the checker reads units: a unit UDUNITS-2 does not know fails it
+    broken = tmp_path / "broken.nc"
+    broken.write_bytes(chart.read_bytes())
+    with netCDF4.Dataset(broken, "a") as ds:
+        ds["lle"].units = "no_such_unit"
+    passed, failed = cf_check(broken, tmp_path / "broken.json")
+    assert not passed and [name for name, _ in failed] == ["§3.1 Units"]
 
 
 def test_chart_file_provenance(chart):
