@@ -189,7 +189,7 @@ def client_rate(tmp: Path, cells: int = 4000) -> float:
     spec = ChartSpec(Axis("Omega", *OMEGA_RANGE, 100), Axis("zeta", *ZETA_RANGE, cells // 100))
     record = CellRecord(0, 1, -0.01, np.nan, 2, -1.2, 1.5, 2, 0.3, -0.1)
     store = PointStore(tmp / "rate.sqlite", {"bench": "client rate"})
-    file = _ChartFile(tmp / "rate.nc", GearSystem(), spec)
+    file = _ChartFile(tmp / "rate.nc", GearSystem(), OrbitSettings(), spec)
     t0 = time.perf_counter()
     for k in range(cells):
         store.put(point_key(client_rate, (k,)), record)
