@@ -266,6 +266,10 @@ def test_drivetrain_cross_check_layout_passes_fmpys_validator_and_reruns(model, 
 #: itself 8.9e-12 from the same at rtol = 1e-13), relative to each column's largest magnitude, by solver.
 #: Measured: 8.9e-12 with the exact solver, 6.2e-9 with CVODE at its default rtol = 1e-10.
 TORSIONAL_TOLERANCE = {2: 5e-11, 1: 3e-8}
+#: the cross-check run (from the start state, 19 contact changes) with the default exact solver against its
+#: reference (DOP853 at rtol = 1e-12, itself 1.5e-11 from the same at rtol = 1e-13; measured 1.6e-11, and the FMU is 1.3e-12
+#: from the rtol = 1e-13 run)
+CROSS_CHECK_TORSIONAL_TOLERANCE = 1e-10
 
 
 def test_torsional_manifest_follows_the_standard():
@@ -288,3 +292,32 @@ def test_torsional_fmu_reproduces_its_reference_result(solver):
     print(f"SpurGearTorsional solver {solver}: FMU {error:.3g} from the shipped reference")
     assert error < TORSIONAL_TOLERANCE[solver], f"solver {solver}: {error:.3g} from the shipped reference"
     assert res["nContact"][-1] >= 2  # the run leaves contact and comes back: the events are compared too
+
+
+@pytest.mark.parametrize("platform", ["linux64", "win64"])
+def test_torsional_cross_check_layout_passes_fmpys_validator_and_reruns(platform):
+    """The cross-check run starts at the FMU's start state (no start values in a cross-check run), so it has
+    its own reference, fmu_build/SpurGearTorsional/cross-check/SpurGearTorsional_ref.csv, by the same DOP853
+    drivetrain reference; the FMU's exact solver is compared with it from the .opt and _in.csv alone."""
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+    from fmpy.util import read_csv, read_ref_opt_file
+
+    model = "SpurGearTorsional"
+    model_dir = CROSS_CHECK / platform / "pysim" / "0.1" / model
+    assert model_dir.is_dir(), f"{model_dir} is missing: `make cross-check` assembles it (mk/crosscheck.mk)"
+    assert validate_test_fmu(str(model_dir)) == []
+    committed = ROOT / "fmu_build" / model / "cross-check" / f"{model}_ref.csv"
+    assert (model_dir / f"{model}_ref.csv").read_bytes() == committed.read_bytes()
+    opts = read_ref_opt_file(str(model_dir / f"{model}_ref.opt"))
+    lines = committed.read_text().split()
+    columns, ref = lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    assert opts["StopTime"] == ref[-1, 0] and opts["StepSize"] == ref[1, 0] - ref[0, 0]
+    inputs = read_csv(str(model_dir / f"{model}_in.csv"))
+    assert list(inputs.dtype.names[1:]) == ["tau1", "tau2"]
+    res = simulate_fmu(str(model_dir / f"{model}.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
+                       stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs,
+                       output=columns[1:] + ["nContact"])
+    error = _relative_error(np.column_stack([res[c] for c in columns[1:]])[1:], ref[1:, 1:])
+    print(f"SpurGearTorsional cross-check run: FMU {error:.3g} from the reference")
+    assert error < CROSS_CHECK_TORSIONAL_TOLERANCE, f"{error:.3g} from the cross-check reference"
+    assert ref[0, 5] == 0.0 and res["nContact"][-1] >= 2  # from inside the backlash, through contact changes

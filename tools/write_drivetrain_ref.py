@@ -184,17 +184,21 @@ def write(ref: Reference) -> Path:
 def write_cross_check(ref: Reference) -> Path:
     """<Model>_ref.opt and <Model>_in.csv of the FMI cross-check layout (mk/crosscheck.mk adds the FMU,
     the _ref.csv above and the committed ReadMe.md): the same run, every input held at its start value."""
-    out = ROOT / "fmu_build" / ref.model / "cross-check"
+    return write_cross_check_run(ref.model, ref.samples * ref.step, ref.step, setting(ref))
+
+
+def write_cross_check_run(model: str, stop: float, step: float, run: dict[str, float]) -> Path:
+    """fmu_build/<model>/cross-check/<model>_ref.opt (from 0 to ``stop``, communication step ``step``) and
+    <model>_in.csv (every input of the modelDescription held at its value in ``run``)."""
+    out = ROOT / "fmu_build" / model / "cross-check"
     out.mkdir(parents=True, exist_ok=True)
-    stop = ref.samples * ref.step
-    (out / f"{ref.model}_ref.opt").write_text(
-        f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {ref.step!r}\nRelTol, 1e-10\n")
-    md = etree.parse(str(ROOT / "fmu_build" / ref.model / "modelDescription.xml"))
-    run = setting(ref)
+    (out / f"{model}_ref.opt").write_text(
+        f"StartTime, 0.0\nStopTime, {stop!r}\nStepSize, {step!r}\nRelTol, 1e-10\n")
+    md = etree.parse(str(ROOT / "fmu_build" / model / "modelDescription.xml"))
     inputs = {v.get("name"): run[v.get("name")] for v in md.iterfind("ModelVariables/ScalarVariable")
               if v.get("causality") == "input"}
     rows = [",".join(("time", *inputs))] + [",".join(repr(x) for x in (t, *inputs.values())) for t in (0.0, stop)]
-    (out / f"{ref.model}_in.csv").write_text("\n".join(rows) + "\n")
+    (out / f"{model}_in.csv").write_text("\n".join(rows) + "\n")
     return out
 
 

@@ -2,8 +2,10 @@
 
 Usage: python tools/write_torsional_ref.py   (writes fmu_build/SpurGearTorsional/extra/org.fmi-standard.fmi-ls-ref/)
 
-Not in the FMI cross-check layout: a cross-check run sets inputs (_in.csv) but no start values, and this run
-starts at a phi1_start other than its start value.
+The FMI cross-check layout (fmu_build/SpurGearTorsional/cross-check/) holds a second run, with its own
+_ref.csv: a cross-check run sets inputs (_in.csv) but no start values, so it starts at the FMU's start state
+(both gears at rest, the teeth centred in the backlash) with the same flange torques held; the teeth close the
+backlash and then rattle, leaving and regaining contact, over the same 20 mesh periods.
 
 Run on purpose, like a golden file, not by the build. The run: every parameter at its start value, the flange
 torques held at tau1 = 1000 N.m and tau2 = -(rb2/rb1) tau1 (the pair's static balance), the gears at rest
@@ -24,7 +26,7 @@ from __future__ import annotations
 
 import math
 
-from write_drivetrain_ref import LS_REF, ROOT, SSV_HEAD, SSV_TAIL, ssv_parameters, start_values
+from write_drivetrain_ref import LS_REF, ROOT, SSV_HEAD, SSV_TAIL, ssv_parameters, start_values, write_cross_check_run
 
 from pysim.drivetrain.parameters import DrivetrainParameters
 from pysim.drivetrain.reference import DELTA, PHI1, W1, simulate
@@ -58,11 +60,30 @@ def main() -> None:
     for name in ("I1", "I2", "rb1", "rb2", "km", "a", "b", "eps", "ch", "bh", "ea", "omega_h", "phi"):
         if getattr(gear, name) != setting[name]:
             raise SystemExit(f"write_torsional_ref: pysim's {name} = {getattr(gear, name)} is not the FMU's start value {setting[name]}")
-    period = 2 * math.pi / gear.omega_h
-    step = period / PER_PERIOD
+    rows, n_contact = reference_rows(params, phi1_start, (TAU1, tau2))
+    out = ROOT / "fmu_build" / MODEL / LS_REF
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(out / f"{MODEL}_ref.csv", rows)
+    (out / "fmi-ls-manifest.xml").write_text(MANIFEST.format(
+        model=MODEL, tau1=TAU1, tau2=tau2, phi1=phi1_start, stop=rows[-1][0], n=N_PERIODS, per=PER_PERIOD, columns=", ".join(COLUMNS), rtol=RTOL))
+    (out / "parameters.ssv").write_text(SSV_HEAD + ssv_parameters(MODEL, setting) + SSV_TAIL)
+    print(f"wrote {out.relative_to(ROOT)} ({len(rows)} samples, {n_contact} contact changes)")
+    # the cross-check run: the FMU's start state, the same torques held by _in.csv
+    rows, n_contact = reference_rows(params, 0.0, (TAU1, tau2))
+    out = write_cross_check_run(MODEL, rows[-1][0], rows[1][0], {**start_values(MODEL), "tau1": TAU1, "tau2": tau2})
+    write_csv(out / f"{MODEL}_ref.csv", rows)
+    print(f"wrote {out.relative_to(ROOT)} ({len(rows)} samples, {n_contact} contact changes)")
+
+
+def reference_rows(params: DrivetrainParameters, phi1_start: float, torques: tuple[float, float]):
+    """The reference run from rest at gear 1's angle ``phi1_start`` (gear 2 at 0) with the flange torques
+    held: the CSV rows (time and COLUMNS) every 1/PER_PERIOD mesh period for N_PERIODS, and the number of
+    contact changes."""
+    gear = params.gear
+    step = 2 * math.pi / gear.omega_h / PER_PERIOD
     times = [k * step for k in range(N_PERIODS * PER_PERIOD + 1)]
     y0 = [0.0, phi1_start, 0.0, gear.rb1 * phi1_start, 0.0, 0.0, 0.0]  # i, phi1, w1, delta, u, twist, wL
-    run = simulate(params, y0, times[-1], times, torques=(TAU1, tau2), rtol=RTOL)
+    run = simulate(params, y0, times[-1], times, torques=torques, rtol=RTOL)
     x = run.signals()["x"]
     rows = []
     for k, t in enumerate(run.time):
@@ -70,14 +91,11 @@ def main() -> None:
         phi2 = (gear.rb1 * y[PHI1] - y[DELTA]) / gear.rb2
         w2 = (gear.rb1 * y[W1] - y[RATE]) / gear.rb2
         rows.append((float(t), float(y[PHI1]), float(y[W1]), float(phi2), float(w2), float(x[k])))
-    out = ROOT / "fmu_build" / MODEL / LS_REF
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"{MODEL}_ref.csv").write_text(
-        "\n".join([",".join(("time",) + COLUMNS)] + [",".join(repr(v) for v in row) for row in rows]) + "\n")
-    (out / "fmi-ls-manifest.xml").write_text(MANIFEST.format(
-        model=MODEL, tau1=TAU1, tau2=tau2, phi1=phi1_start, stop=times[-1], n=N_PERIODS, per=PER_PERIOD, columns=", ".join(COLUMNS), rtol=RTOL))
-    (out / "parameters.ssv").write_text(SSV_HEAD + ssv_parameters(MODEL, setting) + SSV_TAIL)
-    print(f"wrote {out.relative_to(ROOT)} ({len(rows)} samples, {run.n_contact} contact changes)")
+    return rows, run.n_contact
+
+
+def write_csv(path, rows) -> None:
+    path.write_text("\n".join([",".join(("time",) + COLUMNS)] + [",".join(repr(v) for v in row) for row in rows]) + "\n")
 
 
 if __name__ == "__main__":
