@@ -21,6 +21,7 @@ from pysim.dynamics.continuation.problem import (
     Problem,
     correct,
     minimal_period,
+    next_arclength_step,
 )
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import ShootingError, resolve_jacobian
@@ -206,8 +207,7 @@ def _half_branch(problem: Problem, start: Corrected, tangent: np.ndarray, bounds
             return points, events, StopReason.LARGE_MULTIPLIERS
         if len(points) > 10 and np.linalg.norm(nxt.u - start.u) < 0.5 * ds:
             return points, events, StopReason.CLOSED_LOOP
-        ds = min(settings.ds_max, ds * 1.5) if nxt.iterations <= 3 else (
-            max(settings.ds_min, ds * 0.5) if nxt.iterations >= 6 else ds)
+        ds = next_arclength_step(ds, nxt.iterations, settings.ds_min, settings.ds_max)
         current, t = nxt, t_new
     return points, events, StopReason.STEP_LIMIT
 

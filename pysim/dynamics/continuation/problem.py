@@ -49,6 +49,14 @@ def check_arclength_steps(ds_min: float, ds: float, ds_max: float, max_steps: in
         raise ValueError(f"max_steps = {max_steps!r} is not allowed: a whole number >= 1")
 
 
+def next_arclength_step(ds: float, iterations: int, ds_min: float, ds_max: float) -> float:
+    """The next pseudo-arclength step after a corrector that took ``iterations`` Newton iterations: 1.5 times
+    longer after an easy one (at most 3), half after a hard one (6 or more), within ``[ds_min, ds_max]``."""
+    if iterations <= 3:
+        return min(ds_max, ds * 1.5)
+    return max(ds_min, ds * 0.5) if iterations >= 6 else ds
+
+
 @dataclass(frozen=True)
 class ContinuationSettings:
     """Step control and limits of a continuation run.

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pysim.dynamics.curves.codim2 import CUSP, DEGENERATE_PD, LOCAL_GRAZING, test_values
-from pysim.dynamics.continuation.problem import check_arclength_steps
+from pysim.dynamics.continuation.problem import check_arclength_steps, next_arclength_step
 from pysim.dynamics.curves.problem import CurveError, CurveProblem, CurveSpec, Solution, correct
 from pysim.dynamics.periodic_orbit import PeriodicOrbit
 from pysim.dynamics.shooting import resolve_jacobian
@@ -246,8 +246,7 @@ def _half(problem: CurveProblem, start: Solution, tangent: np.ndarray, box: np.n
             return points, changes, CurveStop.LARGE_MULTIPLIERS
         if len(points) > 10 and np.linalg.norm(nxt.u - start.u) < 0.5 * ds:
             return points, changes, CurveStop.CLOSED_LOOP
-        ds = min(settings.ds_max, ds * 1.5) if nxt.iterations <= 3 else (
-            max(settings.ds_min, ds * 0.5) if nxt.iterations >= 6 else ds)
+        ds = next_arclength_step(ds, nxt.iterations, settings.ds_min, settings.ds_max)
         current, t = nxt, t_new
     return points, changes, CurveStop.STEP_LIMIT
 
