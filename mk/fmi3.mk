@@ -41,19 +41,22 @@ $(FMI3_DIR)/%.fmu: fmu_build/%/modelDescription.xml fmu_build/%/fmi3.json $(FMI3
 
 # The FMI 3.0 importer check (tests/c/fmi3_check.c) on every FMI 3.0 FMU: natively with FMI3_CHECK_SEEDS
 # fuzz sequences, under valgrind and with an ASan/UBSan build of the FMU's FMI 3.0 sources (both with
-# FMI3_CHECK_SANITIZED_SEEDS), as mk/ctest.mk does for FMI 2.0; part of make test.
+# FMI3_CHECK_SANITIZED_SEEDS), as mk/ctest.mk does for FMI 2.0; part of make test. mk/win64_ctest.mk runs the
+# same program, cross-compiled, on the x86_64-windows DLLs under wine (make fmi3-check-win64).
 FMI3_CHECK_DIR := build/fmi3check
 FMI3_CHECK_SEEDS := 1000
 FMI3_CHECK_SANITIZED_SEEDS := 30
 FMI3_CHECK_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror
 
-$(FMI3_CHECK_DIR)/fmi3_check: tests/c/fmi3_check.c $(STAMP)
-	@mkdir -p $(@D)
-	gcc $(FMI3_CHECK_CFLAGS) -O2 -I$(CTEST_FMI_INCLUDE) -o $@ $< -ldl -lm
+FMI3_CHECK_SOURCES := tests/c/fmi3_check.c tests/c/platform.c
 
-$(FMI3_CHECK_DIR)/fmi3_check-asan: tests/c/fmi3_check.c $(STAMP)
+$(FMI3_CHECK_DIR)/fmi3_check: $(FMI3_CHECK_SOURCES) tests/c/platform.h $(STAMP)
 	@mkdir -p $(@D)
-	gcc $(FMI3_CHECK_CFLAGS) -O1 $(CTEST_SANITIZE) -I$(CTEST_FMI_INCLUDE) -o $@ $< -ldl -lm
+	gcc $(FMI3_CHECK_CFLAGS) -O2 -Itests/c -I$(CTEST_FMI_INCLUDE) -o $@ $(FMI3_CHECK_SOURCES) -ldl -lm
+
+$(FMI3_CHECK_DIR)/fmi3_check-asan: $(FMI3_CHECK_SOURCES) tests/c/platform.h $(STAMP)
+	@mkdir -p $(@D)
+	gcc $(FMI3_CHECK_CFLAGS) -O1 $(CTEST_SANITIZE) -Itests/c -I$(CTEST_FMI_INCLUDE) -o $@ $(FMI3_CHECK_SOURCES) -ldl -lm
 
 $(FMI3_CHECK_DIR)/%.args: $(FMI3_DIR)/%.fmu tests/c/write_fmi3_args.py
 	@mkdir -p $(@D)

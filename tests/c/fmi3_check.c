@@ -6,6 +6,9 @@
  * never fmi3OK with a non-finite output, never fmi3OK from a step that did not
  * advance, and a refused call leaves the instance as it was.
  *
+ * Built for linux64 and, cross-compiled, for win64, where it runs under wine against the FMU's
+ * x86_64-windows DLL (tests/c/platform.h: the library loader and a watchdog that ends a hung run).
+ *
  * Usage: fmi3_check LIBRARY TOKEN STOP_TIME STEP FUZZ_SEEDS VR:COUNT...
  *   VR:COUNT  the FMU's Float64 variables (value reference, number of values),
  *             read back and compared (mk/fmi3.mk writes them from the
@@ -20,7 +23,6 @@
  * (event iteration, continuous-time mode, explicit Euler steps with event
  * indicators), then FUZZ_SEEDS random sequences. Exit status 0, or 1 with the
  * violations printed. */
-#include <dlfcn.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -28,6 +30,10 @@
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
+#include "platform.h"
+
+/* the whole run, every sequence included, answers within this many seconds or fails as a hang */
+#define RUN_TIME_LIMIT_S 300.0
 
 #define F3(X)                                                                                       \
     X(InstantiateModelExchange) X(InstantiateCoSimulation) X(FreeInstance) X(EnterInitializationMode) \
@@ -320,13 +326,15 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s LIBRARY TOKEN STOP_TIME STEP FUZZ_SEEDS VR:COUNT...\n", argv[0]);
         return 2;
     }
-    void *lib = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
+    char why[512];
+    void *lib = platform_open_library(argv[1], why, sizeof why);
     if (!lib) {
-        fprintf(stderr, "%s\n", dlerror());
+        fprintf(stderr, "%s\n", why);
         return 2;
     }
+    platform_watchdog_arm(RUN_TIME_LIMIT_S, argv[1], 3);
 #define LOAD(name)                                                                                  \
-    if (!(api.name = (fmi3##name##TYPE *)dlsym(lib, "fmi3" #name))) {                              \
+    if (!(api.name = (fmi3##name##TYPE *)platform_symbol(lib, "fmi3" #name))) {                    \
         fprintf(stderr, "fmi3" #name " is not exported\n");                                         \
         return 2;                                                                                   \
     }
@@ -351,7 +359,7 @@ int main(int argc, char **argv) {
     check_states(step);
     check_model_exchange(stop);
     for (long s = 0; s < seeds; s++) fuzz((uint64_t)s, step);
+    platform_watchdog_disarm();
     printf("fmi3_check %s: %d early returns, %ld fuzz sequences, %d failures\n", argv[1], early, seeds, failures);
-    dlclose(lib);
     return failures ? 1 : 0;
 }
