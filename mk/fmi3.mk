@@ -50,11 +50,11 @@ FMI3_CHECK_CFLAGS := -std=c11 -D_GNU_SOURCE -g -Wall -Wextra -Werror
 
 FMI3_CHECK_SOURCES := tests/c/fmi3_check.c tests/c/platform.c
 
-$(FMI3_CHECK_DIR)/fmi3_check: $(FMI3_CHECK_SOURCES) tests/c/platform.h $(STAMP)
+$(FMI3_CHECK_DIR)/fmi3_check: $(FMI3_CHECK_SOURCES) tests/c/platform.h tests/c/fnv.h $(STAMP)
 	@mkdir -p $(@D)
 	gcc $(FMI3_CHECK_CFLAGS) -O2 -Itests/c -I$(CTEST_FMI_INCLUDE) -o $@ $(FMI3_CHECK_SOURCES) -ldl -lm
 
-$(FMI3_CHECK_DIR)/fmi3_check-asan: $(FMI3_CHECK_SOURCES) tests/c/platform.h $(STAMP)
+$(FMI3_CHECK_DIR)/fmi3_check-asan: $(FMI3_CHECK_SOURCES) tests/c/platform.h tests/c/fnv.h $(STAMP)
 	@mkdir -p $(@D)
 	gcc $(FMI3_CHECK_CFLAGS) -O1 $(CTEST_SANITIZE) -Itests/c -I$(CTEST_FMI_INCLUDE) -o $@ $(FMI3_CHECK_SOURCES) -ldl -lm
 
@@ -71,15 +71,16 @@ $(FMI3_CHECK_DIR)/%-asan.so: $(FMI3_DIR)/%.fmu
 .PHONY: fmi3-check
 fmi3-check: $(FMI3_FILES) $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_CHECK_DIR)/fmi3_check-asan \
   $(FMI3_MODELS:%=$(FMI3_CHECK_DIR)/%.args) $(FMI3_MODELS:%=$(FMI3_CHECK_DIR)/%-asan.so)
-	@set -e; for m in $(FMI3_MODELS); do args=$$(cat $(FMI3_CHECK_DIR)/$$m.args); \
-	  echo "== fmi3-check $$m: native"; \
+	@set -eo pipefail; for m in $(FMI3_MODELS); do args=$$(cat $(FMI3_CHECK_DIR)/$$m.args); \
+	  echo "== fmi3-check $$m: native"; out=$(FMI3_CHECK_DIR)/$$m.linux64.out; \
 	  eval $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_DIR)/$$m.dir/binaries/x86_64-linux/$$m.so \
-	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SEEDS) $$(echo $$args | cut -d' ' -f4-) > $$out \
+	    || { grep -v '^digest' $$out | head -40; exit 1; }; grep -v '^digest' $$out; \
 	  echo "== fmi3-check $$m: valgrind"; \
 	  eval $(VALGRIND) $(FMI3_CHECK_DIR)/fmi3_check $(FMI3_DIR)/$$m.dir/binaries/x86_64-linux/$$m.so \
-	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-) | grep -v '^digest'; \
 	  echo "== fmi3-check $$m: ASan/UBSan"; \
 	  eval $(CTEST_SANITIZER_ENV) $(FMI3_CHECK_DIR)/fmi3_check-asan $(FMI3_CHECK_DIR)/$$m-asan.so \
-	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-); \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_SANITIZED_SEEDS) $$(echo $$args | cut -d' ' -f4-) | grep -v '^digest'; \
 	done
 TEST_PREREQUISITES += fmi3-check

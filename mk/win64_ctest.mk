@@ -57,20 +57,22 @@ ctest-win64: ctest ctest-win64-build
 
 # The FMI 3.0 importer check (tests/c/fmi3_check.c, mk/fmi3.mk) cross-compiled for win64 and run under wine
 # on each FMI 3.0 FMU's x86_64-windows DLL: the master's call sequences (event mode, early return, FMU
-# states, refusals, Model Exchange) and FMI3_CHECK_WIN64_SEEDS fuzz sequences.
+# states, refusals, Model Exchange) and FMI3_CHECK_WIN64_SEEDS fuzz sequences, each sequence's digest compared
+# with make fmi3-check's x86_64-linux run (compare_digests.py): bit-identical on every sequence.
 FMI3_CHECK_WIN64_SEEDS := 300
 
-$(CTEST_WIN64_DIR)/fmi3_check.exe: $(FMI3_CHECK_SOURCES) tests/c/platform.h $(CTEST_WIN64_PREREQUISITES)
+$(CTEST_WIN64_DIR)/fmi3_check.exe: $(FMI3_CHECK_SOURCES) $(CTEST_WIN64_PREREQUISITES)
 	@mkdir -p $(@D)
 	$(CC_win64) $(CTEST_WIN64_CFLAGS) -I$(CTEST_FMI_INCLUDE) -o $@ $(FMI3_CHECK_SOURCES) $(CTEST_WIN64_LDFLAGS)
 
 .PHONY: fmi3-check-win64
 TEST_PREREQUISITES += fmi3-check-win64
-fmi3-check-win64: $(FMI3_FILES) $(CTEST_WIN64_DIR)/fmi3_check.exe $(FMI3_MODELS:%=$(FMI3_CHECK_DIR)/%.args) \
-  $(WIN64_DIR)/wineprefix/.created
+fmi3-check-win64: fmi3-check $(CTEST_WIN64_DIR)/fmi3_check.exe $(WIN64_DIR)/wineprefix/.created
 	@set -eo pipefail; $(WINE_ENV) wineserver -p 30 < /dev/null > /dev/null 2>&1 || true; \
-	for m in $(FMI3_MODELS); do args=$$(cat $(FMI3_CHECK_DIR)/$$m.args); \
+	for m in $(FMI3_MODELS); do args=$$(cat $(FMI3_CHECK_DIR)/$$m.args); out=$(FMI3_CHECK_DIR)/$$m.win64.out; \
 	  echo "== fmi3-check-win64 $$m: the x86_64-windows DLL under wine"; \
 	  eval $(WINE_ENV) wine $(CTEST_WIN64_DIR)/fmi3_check.exe $(FMI3_DIR)/$$m.dir/binaries/x86_64-windows/$$m.dll \
-	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_WIN64_SEEDS) $$(echo $$args | cut -d' ' -f4-) | tr -d '\r'; \
+	    $$(echo $$args | cut -d' ' -f1-3) $(FMI3_CHECK_WIN64_SEEDS) $$(echo $$args | cut -d' ' -f4-) > $$out \
+	    || { tr -d '\r' < $$out | grep -v '^digest' | head -40; exit 1; }; tr -d '\r' < $$out | grep -v '^digest'; \
+	  $(PY) tests/c/compare_digests.py $(FMI3_CHECK_DIR)/$$m.linux64.out $$out "$$m FMI 3.0 x86_64-linux vs x86_64-windows"; \
 	done

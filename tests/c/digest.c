@@ -3,13 +3,12 @@
 
 #include <string.h>
 
-static Fmi2Api fmu; /* the FMU's own functions, behind the wrappers */
-static _Thread_local uint64_t hash = 0xcbf29ce484222325ULL;
+#include "fnv.h"
 
-static void fold(const void *data, size_t n) {
-    const unsigned char *p = data;
-    for (size_t i = 0; i < n; i++) hash = (hash ^ p[i]) * 0x100000001b3ULL;
-}
+static Fmi2Api fmu; /* the FMU's own functions, behind the wrappers */
+static _Thread_local uint64_t hash = FNV_OFFSET_BASIS;
+
+static void fold(const void *data, size_t n) { hash = fnv_fold(hash, data, n); }
 
 static fmi2Status folded(fmi2Status s) {
     const int code = (int)s;
@@ -19,7 +18,7 @@ static fmi2Status folded(fmi2Status s) {
 
 uint64_t digest_take(void) {
     const uint64_t h = hash;
-    hash = 0xcbf29ce484222325ULL;
+    hash = FNV_OFFSET_BASIS;
     return h;
 }
 

@@ -22,7 +22,11 @@
  * Configuration Mode: refused and logged), Model Exchange
  * (event iteration, continuous-time mode, explicit Euler steps with event
  * indicators), then FUZZ_SEEDS random sequences. Exit status 0, or 1 with the
- * violations printed. */
+ * violations printed.
+ *
+ * Each sequence ends with a line "digest HEX KEY" (KEY: early return, states, model exchange, seed N):
+ * the FNV-1a hash of every status, time and value the FMU returned in it, which mk/win64_ctest.mk
+ * compares between the x86_64-linux and x86_64-windows runs (compare_digests.py). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -30,6 +34,7 @@
 #include <string.h>
 
 #include "fmi3FunctionTypes.h"
+#include "fnv.h"
 #include "platform.h"
 
 /* the whole run, every sequence included, answers within this many seconds or fails as a hang */
@@ -63,6 +68,15 @@ static void log_message(fmi3InstanceEnvironment env, fmi3Status status, fmi3Stri
     (void)env, (void)status, (void)category;
     logged++;
     snprintf(last_message, sizeof last_message, "%s", message ? message : "(null)");
+}
+
+static uint64_t digest = FNV_OFFSET_BASIS;
+static void fold(const void *data, size_t n) { digest = fnv_fold(digest, data, n); }
+static void fold_status(fmi3Status s) { fold(&(int){(int)s}, sizeof(int)); }
+/* the fingerprint of what the FMU returned since the last one, under key; starts the next */
+static void print_digest(const char *key) {
+    printf("digest %016llx %s\n", (unsigned long long)digest, key);
+    digest = FNV_OFFSET_BASIS;
 }
 
 #define FAIL(...)                                                                                   \
@@ -127,6 +141,9 @@ static int run_early_return(double stop, double step, double *final) {
         fmi3Boolean event, term, early;
         double last;
         const fmi3Status s = api.DoStep(c, t, h, fmi3True, &event, &term, &early, &last);
+        fold_status(s);
+        fold(&last, sizeof last);
+        fold(&(int[]){event, early}, 2 * sizeof(int));
         if (s != fmi3OK) {
             FAIL("DoStep(%.17g, %.17g): status %d (%s)", t, h, (int)s, last_message);
             break;
@@ -156,6 +173,8 @@ static int run_early_return(double stop, double step, double *final) {
     double v[4096];
     expect_ok(read_all(c, v), "GetFloat64 (all)");
     expect_finite(v, n_values, "final values");
+    fold(v, sizeof(double) * (size_t)n_values);
+    print_digest("early return");
     memcpy(final, v, sizeof(double) * (size_t)n_values);
     api.Terminate(c);
     api.FreeInstance(c);
@@ -177,6 +196,8 @@ static void check_states(double step) {
     expect_ok(api.SerializedFMUStateSize(c, s, &size), "SerializedFMUStateSize");
     unsigned char *bytes = malloc(size), *bytes2 = malloc(size);
     expect_ok(api.SerializeFMUState(c, s, bytes, size), "SerializeFMUState");
+    fold(a, sizeof(double) * (size_t)n_values);
+    fold(bytes, size);
     fmi3FMUState s2 = NULL;
     expect_ok(api.DeserializeFMUState(c, bytes, size, &s2), "DeserializeFMUState");
     expect_ok(api.SerializeFMUState(c, s2, bytes2, size), "SerializeFMUState (again)");
@@ -186,6 +207,7 @@ static void check_states(double step) {
     for (int k = 3; k < 6; k++) expect_ok(api.DoStep(c, k * step, step, fmi3False, &e, &tm, &r, &last), "DoStep");
     expect_ok(read_all(c, b), "GetFloat64");
     if (memcmp(a, b, sizeof(double) * (size_t)n_values)) FAIL("a run from a restored FMU state differs");
+    print_digest("states");
     /* refusals: Event Mode without eventModeUsed, a wrong nValues, an unknown value reference */
     expect_refused(api.EnterEventMode(c), "EnterEventMode without eventModeUsed");
     double one;
@@ -222,6 +244,7 @@ static void check_model_exchange(double stop) {
         expect_ok(api.GetContinuousStates(c, x, nx), "GetContinuousStates");
         expect_ok(api.GetContinuousStateDerivatives(c, dx, nx), "GetContinuousStateDerivatives");
         expect_finite(dx, (int)nx, "derivatives");
+        fold(dx, nx * sizeof *dx);
         for (size_t i = 0; i < nx; i++) x[i] += h * dx[i];
         expect_ok(api.SetTime(c, (k + 1) * h), "SetTime");
         const fmi3Status s = api.SetContinuousStates(c, x, nx);
@@ -229,7 +252,7 @@ static void check_model_exchange(double stop) {
             expect_refused(s, "SetContinuousStates out of range");
             break;
         }
-        if (nz) expect_ok(api.GetEventIndicators(c, z, nz), "GetEventIndicators");
+        if (nz) expect_ok(api.GetEventIndicators(c, z, nz), "GetEventIndicators"), fold(z, nz * sizeof *z);
         fmi3Boolean enter, term;
         expect_ok(api.CompletedIntegratorStep(c, fmi3True, &enter, &term), "CompletedIntegratorStep");
         if (k % 100 == 0) {
@@ -243,6 +266,7 @@ static void check_model_exchange(double stop) {
     fmi3Boolean e, t2, r;
     double l;
     expect_refused(api.DoStep(c, 0.0, 1.0, fmi3False, &e, &t2, &r, &l), "DoStep on Model Exchange");
+    print_digest("model exchange");
     api.Terminate(c);
     api.FreeInstance(c);
 }
@@ -286,7 +310,7 @@ static void fuzz(uint64_t seed, double step) {
             const double h = rnd() % 3 ? step * (double)(rnd() % 4) / 2.0 : rnd_double();
             s = api.DoStep(c, t, h, 0, &a, &b, &e, &r);
             if (s <= fmi3Warning && !isfinite(r)) FAIL("seed %llu: DoStep OK with lastSuccessfulTime %g", (unsigned long long)seed, r);
-            if (s <= fmi3Warning) t = r;
+            if (s <= fmi3Warning) t = r, fold(&r, sizeof r);
             break;
         }
         case 6: {
@@ -299,7 +323,7 @@ static void fuzz(uint64_t seed, double step) {
         }
         case 7:
             s = read_all(c, values);
-            if (s == fmi3OK) expect_finite(values, n_values, "fuzz GetFloat64");
+            if (s == fmi3OK) expect_finite(values, n_values, "fuzz GetFloat64"), fold(values, sizeof(double) * (size_t)n_values);
             break;
         case 8: s = api.GetFMUState(c, &st); break;
         case 9: if (st) s = api.SetFMUState(c, st); break;
@@ -314,11 +338,15 @@ static void fuzz(uint64_t seed, double step) {
         }
         default: s = api.SetTime(c, rnd_double()); break;
         }
+        fold_status(s);
         if (s >= fmi3Discard && !logged) FAIL("seed %llu, call %d: status %d without a message", (unsigned long long)seed, k, (int)s);
         if (s == fmi3Fatal) FAIL("seed %llu: fmi3Fatal", (unsigned long long)seed);
     }
     if (st) api.FreeFMUState(c, &st);
     api.FreeInstance(c);
+    char key[40];
+    snprintf(key, sizeof key, "seed %llu", (unsigned long long)seed);
+    print_digest(key);
 }
 
 int main(int argc, char **argv) {
