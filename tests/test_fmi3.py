@@ -196,6 +196,42 @@ def test_torsional_early_return_at_contact_change():
         s.close()
 
 
+def test_torsional_angle_clock_returns_early_at_every_switch_and_contact_change():
+    """meshClock = 1: the mesh phase is z1 phi1, so a stiffness switch is where z1 phi1 / (2 pi) crosses
+    n or n + eps - 1 (the rectangle's switch phases, from the parameters, not from the FMU). Steps of 1 ms
+    over 20 ms with early return stop at each such crossing, at the phase to 1e-12 turns, and at each
+    contact change; the run ends where the same run without early return ends (CVODE's tolerance)."""
+    z1, eps = 30, 1.68
+    start = {"meshClock": 1, "solver": 1, "tau1": 0.0, "tau2": 0.0, "w1_start": 100.0, "w2_start": 74.0}
+
+    def run(early_return: bool):
+        s = Slave3("SpurGearTorsional", True, early_return, start)
+        t, returns = 0.0, []
+        try:
+            n_contact = s.fmu.getInt32([s.vr["nContact"]])[0]
+            while t < 0.02 - 1e-15:
+                event, _, early, t = s.fmu.doStep(t, min(1e-3, 0.02 - t))
+                turns = z1 * s.get("phi1")[0] / (2.0 * math.pi)
+                contact_changed = s.fmu.getInt32([s.vr["nContact"]])[0] != n_contact
+                n_contact = s.fmu.getInt32([s.vr["nContact"]])[0]
+                if early:
+                    returns.append((turns, contact_changed))
+                if event:
+                    s.fmu.enterEventMode(), s.fmu.updateDiscreteStates(), s.fmu.enterStepMode()
+            return returns, turns, s.get("w1") + s.get("w2") + s.get("phi1")
+        finally:
+            s.close()
+
+    returns, turns_end, final = run(True)
+    at_switches = [turns for turns, contact_changed in returns if not contact_changed]
+    switches = [k + f for k in range(int(turns_end) + 1) for f in (0.0, eps - 1.0) if 0.0 < k + f <= turns_end]
+    assert len(switches) == 18 and len(at_switches) == len(switches)
+    np.testing.assert_allclose(at_switches, switches, rtol=0.0, atol=1e-12)
+    assert sum(contact_changed for _, contact_changed in returns) == 4  # the teeth meet and part, too
+    _, _, final_without = run(False)
+    np.testing.assert_allclose(final, final_without, rtol=1e-9)
+
+
 def test_arrays_equal_fmi2_scalars():
     """A stiffness profile set as FMI 3.0 arrays gives the FMI 2.0 run of its scalars, bit for bit;
     the array's elements' own FMI 2.0 value references are not FMI 3.0 variables."""

@@ -184,6 +184,8 @@ void tors_angle_begin_step(TorsAngle *s, const ModelData *m) {
     s->switch_budget = 4L * (long)TORS_MESH_PERIODS_PER_STEP * (long)m->schedule.n;
 }
 
+long tors_angle_switches(const TorsAngle *s) { return s->switches; }
+
 int tors_angle_piece(TorsAngle *s, ModelData *m, double offset, double o_stop, char *msg, int len) {
     s->m = m;
     s->omega_n = sqrt(m->km / tors_equivalent_mass(m));

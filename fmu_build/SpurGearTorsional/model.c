@@ -435,11 +435,18 @@ int model_do_step(ModelData *m, void *work, double h, char *msg, int len) {
     return tors_advance(m, m->solver == SOLVER_CVODE ? w->cvode : NULL, w->angle, h, msg, len);
 }
 
+/* 1 when a step from 'before' to 'after' changed the contact or, on the angle clock, the stiffness level
+ * (the angle clock counts the level switches a step takes). */
+static int step_had_event(const ModelData *before, const ModelData *after, const TorsWork *w) {
+    return after->n_contact != before->n_contact || (tors_angle_clock(before) && tors_angle_switches(w->angle) > 0);
+}
+
 /* FMI 3.0 early return: with the time clock a stiffness switch before the step's end ends the step
- * there (the mesh clock lands a step on a switch exactly); a contact change ends it at the first
- * change, found by bisection on the step length (the number of contact changes grows with the step
- * length) down to the clock's resolution, so the step ends just after the change. A step with
- * neither is model_do_step's, bit for bit. */
+ * there (the mesh clock lands a step on a switch exactly); a contact change, and on the angle clock
+ * (meshClock = 1) also a stiffness switch (where z1 phi1 crosses a switch angle), ends it at the first
+ * one, found by bisection on the step length (the number of events grows with the step length) down
+ * to the clock's resolution, so the step ends just after the event. A step with neither is
+ * model_do_step's, bit for bit. */
 int model_do_step_until_event(ModelData *m, void *work, double h, int *event, char *msg, int len) {
     *event = 0;
     double h_event = h;
@@ -449,8 +456,9 @@ int model_do_step_until_event(ModelData *m, void *work, double h, int *event, ch
         if (to_switch > 0.0 && to_switch < h) h_event = to_switch, at_switch = 1;
     }
     ModelData trial = *m;
+    const TorsWork *w = work;
     const int result = model_do_step(&trial, work, h_event, msg, len);
-    if (result != MODEL_STEP_OK || trial.n_contact == m->n_contact) {
+    if (result != MODEL_STEP_OK || !step_had_event(m, &trial, w)) {
         *m = trial;
         if (result == MODEL_STEP_OK && at_switch)
             *event = MODEL_EVENT_EARLY;
@@ -466,7 +474,7 @@ int model_do_step_until_event(ModelData *m, void *work, double h, int *event, ch
         if (!(mid > lo && mid < hi)) break;
         ModelData probe = *m;
         char why[400];
-        if (model_do_step(&probe, work, mid, why, sizeof why) == MODEL_STEP_OK && probe.n_contact != m->n_contact) {
+        if (model_do_step(&probe, work, mid, why, sizeof why) == MODEL_STEP_OK && step_had_event(m, &probe, w)) {
             hi = mid;
             trial = probe;
         } else {

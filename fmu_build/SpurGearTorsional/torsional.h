@@ -93,6 +93,8 @@ TorsAngle *tors_angle_create(char *msg, int len);
  * fails (a speed that grew far beyond the one the step was accepted at) instead of running on. */
 void tors_angle_begin_step(TorsAngle *s, const ModelData *m);
 void tors_angle_free(TorsAngle *s);
+/* The level switches the last step took (settled ones at piece ends included). */
+long tors_angle_switches(const TorsAngle *s);
 int tors_angle_piece(TorsAngle *s, ModelData *m, double offset, double o_stop, char *msg, int len);
 
 typedef struct TorsCvode TorsCvode;
