@@ -190,8 +190,10 @@ def boundary_continuation(system: GearSystem, lengths: OrbitSettings, param: str
         at = system.with_value(param, value)
         try:
             orbit = orbit_from_run(at, lengths, period=n)
+            # counted budgets only (ContinuationSettings): a wall-clock stop here would make the report
+            # depend on the machine's load
             branch = continue_orbits(system, param, [orbit], (max(lo, _lowest(param)), hi),
-                                     ContinuationSettings(max_period=n), time_limit=120.0)[0]
+                                     ContinuationSettings(max_period=n))[0]
         except (ShootingError, ValueError) as exc:
             tried.append(f"{side}: {exc}")
             continue
