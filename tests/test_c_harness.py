@@ -18,7 +18,8 @@ sys.path.insert(0, str(ROOT / "tests" / "c"))
 
 import write_vars  # noqa: E402
 
-FMUS = sorted((ROOT / "build").glob("*.fmu"))
+#: every model's FMU as make fmu builds it (named from fmu_build/, so a missing one fails instead of dropping out)
+FMUS = [ROOT / "build" / f"{p.parent.name}.fmu" for p in sorted((ROOT / "fmu_build").glob("*/modelDescription.xml"))]
 HARNESS = ROOT / "build" / "ctest" / "bin" / "harness"
 TYPE_CODES = {"Real": "R", "Integer": "I", "Boolean": "B", "String": "S", "Enumeration": "E"}
 
@@ -46,6 +47,7 @@ def xml_variables(fmu: Path) -> list[dict[str, str]]:
 
 @pytest.mark.parametrize("fmu", FMUS, ids=[f.stem for f in FMUS])
 def test_variable_list_matches_model_description(fmu: Path) -> None:
+    assert fmu.exists(), f"{fmu} is missing: `make fmu` builds it"
     rows = [line.split(" ", 10) for line in write_vars.lines(str(fmu)) if line.startswith("var ")]
     expected = xml_variables(fmu)
     assert len(rows) == len(expected)

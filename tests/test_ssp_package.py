@@ -33,8 +33,11 @@ def packages(tmp_path_factory):
     assert PACKAGE.exists(), f"{PACKAGE} is missing: `make ssp` builds it"
     ready = tmp_path_factory.mktemp("ready")
     zipfile.ZipFile(PACKAGE).extractall(ready)
+    # a copy of the archive: the container route writes its FMU beside the archive, which must not be build/
+    archive = tmp_path_factory.mktemp("archive") / PACKAGE.name
+    archive.write_bytes(PACKAGE.read_bytes())
     own = write_ssp(drivetrain_system(CASE, "exact"), tmp_path_factory.mktemp("pysim") / "pkg")
-    return SspPackage(ready, PACKAGE), own
+    return SspPackage(ready, archive), own
 
 
 def test_committed_ssd_is_the_drivetrain_pysim_writes(packages):
