@@ -212,8 +212,8 @@ def test_torsional_angle_clock_returns_early_at_every_switch_and_contact_change(
             while t < 0.02 - 1e-15:
                 event, _, early, t = s.fmu.doStep(t, min(1e-3, 0.02 - t))
                 turns = z1 * s.get("phi1")[0] / (2.0 * math.pi)
-                contact_changed = s.fmu.getInt32([s.vr["nContact"]])[0] != n_contact
-                n_contact = s.fmu.getInt32([s.vr["nContact"]])[0]
+                n_before, n_contact = n_contact, s.fmu.getInt32([s.vr["nContact"]])[0]
+                contact_changed = n_contact != n_before
                 if early:
                     returns.append((turns, contact_changed))
                 if event:

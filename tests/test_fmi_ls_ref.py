@@ -155,12 +155,37 @@ def test_parameter_sets_type_every_value_as_the_model_description_does():
     assert checked > 50
 
 
+def _result_csv(text: str) -> tuple[list[str], np.ndarray]:
+    """A reference result CSV: its column names and its rows."""
+    lines = text.split()
+    return lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+
+
 def _reference(shipped) -> tuple[dict[str, float], list[str], np.ndarray]:
     """The run's parameter set, the result's column names and its rows, from what the FMU ships."""
     roles = {r.get("role"): r.get("source") for r in _manifest(shipped).findall("Related")}
-    params = _parameter_set(shipped[roles["parameter"]])
-    lines = shipped[roles["result"]].decode().split()
-    return params, lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
+    return (_parameter_set(shipped[roles["parameter"]]), *_result_csv(shipped[roles["result"]].decode()))
+
+
+def _cross_check_rerun(model_dir: Path, model: str, columns: list[str], ref: np.ndarray, extra: tuple[str, ...] = ()):
+    """A model's cross-check folder as a cross-check run sees it: fmpy's validator accepts it, the .opt file
+    matches the reference's span and interval, the _in.csv names every input of the FMU; the FMU run from
+    those files alone. Returns (its largest relative difference from ``ref``, the run's result)."""
+    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
+    from fmpy.util import read_csv, read_ref_opt_file
+
+    assert model_dir.is_dir(), f"{model_dir} is missing: `make cross-check` assembles it (mk/crosscheck.mk)"
+    assert validate_test_fmu(str(model_dir)) == []
+    opts = read_ref_opt_file(str(model_dir / f"{model}_ref.opt"))
+    assert opts["StopTime"] == ref[-1, 0] and opts["StepSize"] == ref[1, 0] - ref[0, 0]
+    inputs = read_csv(str(model_dir / f"{model}_in.csv"))
+    md_inputs = [v.name for v in read_model_description(str(model_dir / f"{model}.fmu")).modelVariables
+                 if v.causality == "input"]
+    assert list(inputs.dtype.names[1:]) == md_inputs
+    res = simulate_fmu(str(model_dir / f"{model}.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
+                       stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs,
+                       output=columns[1:] + list(extra))
+    return _relative_error(np.column_stack([res[c] for c in columns[1:]])[1:], ref[1:, 1:]), res
 
 
 def _relative_error(got: np.ndarray, ref: np.ndarray) -> float:
@@ -240,25 +265,12 @@ def test_drivetrain_reference_agrees_with_an_independent_oracle(model):
 @pytest.mark.parametrize("platform", ["linux64", "win64"])
 @pytest.mark.parametrize("model", sorted(LINEAR))
 def test_drivetrain_cross_check_layout_passes_fmpys_validator_and_reruns(model, platform):
-    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
-    from fmpy.util import read_csv, read_ref_opt_file
-
     model_dir = CROSS_CHECK / platform / "pysim" / "0.1" / model
-    assert model_dir.is_dir(), f"{model_dir} is missing: `make cross-check` assembles it (mk/crosscheck.mk)"
-    assert validate_test_fmu(str(model_dir)) == []
-    assert (model_dir / f"{model}_ref.csv").read_bytes() == _shipped_by(model)[f"{model}_ref.csv"]
-    opts = read_ref_opt_file(str(model_dir / f"{model}_ref.opt"))
-    _, columns, ref = _reference(_shipped_by(model))
-    assert opts["StopTime"] == ref[-1, 0] and opts["StepSize"] == ref[1, 0] - ref[0, 0]
-    # a cross-check run knows only the .opt file and the _in.csv, which must name every input
-    inputs = read_csv(str(model_dir / f"{model}_in.csv"))
-    md_inputs = [v.name for v in read_model_description(str(model_dir / f"{model}.fmu")).modelVariables
-                 if v.causality == "input"]
-    assert list(inputs.dtype.names[1:]) == md_inputs
-    res = simulate_fmu(str(model_dir / f"{model}.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
-                       stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs, output=columns[1:])
-    got = np.column_stack([res[c] for c in columns[1:]])
-    assert _relative_error(got[1:], ref[1:, 1:]) < LINEAR[model]
+    shipped = _shipped_by(model)
+    assert (model_dir / f"{model}_ref.csv").read_bytes() == shipped[f"{model}_ref.csv"]
+    _, columns, ref = _reference(shipped)
+    error, _ = _cross_check_rerun(model_dir, model, columns, ref)
+    assert error < LINEAR[model]
 
 
 # ---------------------------------------------------------------- SpurGearTorsional (tools/write_torsional_ref.py)
@@ -299,25 +311,12 @@ def test_torsional_cross_check_layout_passes_fmpys_validator_and_reruns(platform
     """The cross-check run starts at the FMU's start state (no start values in a cross-check run), so it has
     its own reference, fmu_build/SpurGearTorsional/cross-check/SpurGearTorsional_ref.csv, by the same DOP853
     drivetrain reference; the FMU's exact solver is compared with it from the .opt and _in.csv alone."""
-    from fmpy.cross_check.validate_vendor_repo import validate_test_fmu
-    from fmpy.util import read_csv, read_ref_opt_file
-
     model = "SpurGearTorsional"
     model_dir = CROSS_CHECK / platform / "pysim" / "0.1" / model
-    assert model_dir.is_dir(), f"{model_dir} is missing: `make cross-check` assembles it (mk/crosscheck.mk)"
-    assert validate_test_fmu(str(model_dir)) == []
     committed = ROOT / "fmu_build" / model / "cross-check" / f"{model}_ref.csv"
     assert (model_dir / f"{model}_ref.csv").read_bytes() == committed.read_bytes()
-    opts = read_ref_opt_file(str(model_dir / f"{model}_ref.opt"))
-    lines = committed.read_text().split()
-    columns, ref = lines[0].split(","), np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
-    assert opts["StopTime"] == ref[-1, 0] and opts["StepSize"] == ref[1, 0] - ref[0, 0]
-    inputs = read_csv(str(model_dir / f"{model}_in.csv"))
-    assert list(inputs.dtype.names[1:]) == ["tau1", "tau2"]
-    res = simulate_fmu(str(model_dir / f"{model}.fmu"), fmi_type="CoSimulation", start_time=opts["StartTime"],
-                       stop_time=opts["StopTime"], output_interval=opts["StepSize"], input=inputs,
-                       output=columns[1:] + ["nContact"])
-    error = _relative_error(np.column_stack([res[c] for c in columns[1:]])[1:], ref[1:, 1:])
+    columns, ref = _result_csv(committed.read_text())
+    error, res = _cross_check_rerun(model_dir, model, columns, ref, extra=("nContact",))
     print(f"SpurGearTorsional cross-check run: FMU {error:.3g} from the reference")
     assert error < CROSS_CHECK_TORSIONAL_TOLERANCE, f"{error:.3g} from the cross-check reference"
     assert ref[0, 5] == 0.0 and res["nContact"][-1] >= 2  # from inside the backlash, through contact changes
