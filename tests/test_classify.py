@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysim.dynamics.classify import classify, detect_period, zero_one_test
+from pysim.dynamics.classify import _mean_square_displacement, classify, detect_period, zero_one_test
 
 N_POINTS = 512
 
@@ -186,3 +186,80 @@ def test_quasi_periodic_keeps_the_strict_drift_bound() -> None:
     pts = _stretched_second_half(_rotation_points(), 1.3)
     result = classify(pts, lle=0.0)
     assert result.label == "unresolved", result.reason
+
+
+def _mean_square_displacement_by_definition(x: np.ndarray, c: float, n_cut: int) -> np.ndarray:
+    """Gottwald & Melbourne's M_c(n), n = 1 .. n_cut, straight from the translation variables (the oracle
+    of the lag-sum form the classifier uses): p + i q = cumsum(x_j e^{i j c}), then the mean over j of
+    |(p + i q)[j + n] - (p + i q)[j]|^2."""
+    z = np.cumsum(x * np.exp(1j * c * np.arange(1, x.size + 1)))
+    return np.array([np.mean(np.abs(z[n:] - z[:-n]) ** 2) for n in range(1, n_cut + 1)])
+
+
+def _zero_one_by_definition(x: np.ndarray, seed: int = 0, n_c: int = 100) -> float:
+    """The 0-1 test's K from the definition (same frequencies c as zero_one_test's seed)."""
+    c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
+    n_cut = x.size // 10
+    lags = np.arange(1, n_cut + 1, dtype=float)
+    k = []
+    for ci in c:
+        d = _mean_square_displacement_by_definition(x, ci, n_cut)
+        d -= x.mean() ** 2 * (1.0 - np.cos(lags * ci)) / (1.0 - np.cos(ci))
+        k.append(np.corrcoef(lags, d)[0, 1])
+    return float(np.median(k))
+
+
+def _series(kind: str, n: int, rng: np.random.Generator) -> np.ndarray:
+    if kind == "noise":
+        return rng.normal(size=n) + rng.uniform(-3.0, 3.0)
+    if kind == "quasi-periodic":
+        j = np.arange(n)
+        return 2.5 + np.sin(0.7 * j) + 0.3 * np.sin(np.sqrt(2.0) * j)
+    return _logistic_points(n, x0=rng.uniform(0.1, 0.9))[:, 0] + 1.5
+
+
+@pytest.mark.parametrize("kind", ["noise", "quasi-periodic", "logistic"])
+def test_mean_square_displacement_matches_its_definition(kind: str) -> None:
+    rng = np.random.default_rng(5)
+    for n in (30, 97, 512, 1031):
+        x = _series(kind, n, rng)
+        c = rng.uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, 7)
+        got = _mean_square_displacement(x, c, n // 10)
+        want = np.array([_mean_square_displacement_by_definition(x, ci, n // 10) for ci in c])
+        assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+
+
+@pytest.mark.parametrize("kind, verdict", [("noise", 1.0), ("quasi-periodic", 0.0), ("logistic", 1.0)])
+def test_zero_one_test_matches_its_definition(kind: str, verdict: float) -> None:
+    x = _series(kind, 512, np.random.default_rng(11))
+    k = zero_one_test(x)
+    # quasi-periodic K is the correlation of a displacement that the oscillation term nearly cancels, so
+    # rounding reaches it at the 1e-11 level
+    assert k == pytest.approx(_zero_one_by_definition(x), abs=1e-9)
+    assert abs(k - verdict) < 0.1
+
+
+def _smallest_period_by_definition(pts: np.ndarray, tol: float, max_period: int) -> int | None:
+    for n in range(1, min(max_period, len(pts) // 2) + 1):
+        if all(np.linalg.norm(pts[i + n] - pts[i]) <= tol for i in range(len(pts) - n)):
+            return n
+    return None
+
+
+def test_detect_period_is_the_smallest_period_by_definition() -> None:
+    # sequences that return to their first point at several n without being periodic there (the first-point
+    # filter must not decide alone), periods hidden behind noise at the tolerance, and aperiodic ones
+    rng = np.random.default_rng(3)
+    found = set()
+    for trial in range(60):
+        period = int(rng.integers(1, 9))
+        pts = _periodic_points(period, 80, seed=trial)
+        if trial % 3 == 1:
+            pts[int(rng.integers(period + 1, 80))] += 1e-3  # breaks the period somewhere after the start
+        if trial % 3 == 2:
+            pts += 6e-7 * rng.standard_normal(pts.shape)  # pair distances up to about the tolerance
+        tol = 1e-6 * 4.0
+        got = detect_period(pts, abs_tol=tol, max_period=20)
+        assert got == _smallest_period_by_definition(pts, tol, 20)
+        found.add(got)
+    assert None in found and len(found) > 4

@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+import time
 from pathlib import Path
 
 import cloudpickle
@@ -141,3 +142,27 @@ def test_process_pool_gives_up_on_a_point_that_always_kills_its_worker():
             list(engine.imap(always_dying_point, [(0, (0.7,))], total=1))
     finally:
         engine.close()
+
+
+def meeting_point(index: int, folder: str) -> bool:
+    """Points 0 and 1 each mark their start and wait (up to 20 s) for the other's mark: True when they
+    met, that is, ran at the same time on two workers; every other point returns at once."""
+    if index > 1:
+        return True
+    Path(folder, f"started{index}").touch()
+    other = Path(folder, f"started{1 - index}")
+    deadline = time.monotonic() + 20.0
+    while not other.exists():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
+@pytest.mark.parametrize("engine_name", ["process", "dask"])
+def test_chunk_of_one_puts_two_long_points_on_two_workers(engine_name, dask_engine, tmp_path) -> None:
+    # 40 points: the default chunk (40 // 16 = 2 points) would queue points 0 and 1 in one task on one worker
+    engine = ProcessEngine(2) if engine_name == "process" else dask_engine
+    with use_engine(engine, close=engine_name == "process"):
+        met = dict(imap_points(meeting_point, [(k, str(tmp_path)) for k in range(40)], chunk=1, progress=False))
+    assert met[0] and met[1]

@@ -139,9 +139,13 @@ def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int 
     """
     pts = _as_points(points)
     tol = _tolerance(pts, rel_tol, scale, abs_tol)
-    for n in range(1, min(max_period, len(pts) // 2) + 1):
-        if _repeats_with(pts, n, tol):
-            return n
+    n_max = min(max_period, len(pts) // 2)
+    # a period must first of all bring the first point back: one vectorised distance per n rules out
+    # almost every n before the whole sequence is compared (the same distances the full check takes)
+    returns = np.linalg.norm(pts[1:n_max + 1] - pts[0], axis=1) <= tol
+    for n in np.flatnonzero(returns) + 1:
+        if _repeats_with(pts, int(n), tol):
+            return int(n)
     return None
 
 
@@ -157,20 +161,42 @@ def _row_correlation(lags: np.ndarray, d: np.ndarray) -> np.ndarray:
     return corr
 
 
-def _mean_square_displacement(z: np.ndarray, n_cut: int) -> np.ndarray:
-    """``M_c(n)`` for ``n = 1 .. n_cut`` of complex paths ``z`` (one per row).
+def _lag_sums(phi: np.ndarray, n_cut: int) -> np.ndarray:
+    """``S[n - 1, m] = sum_t sum_k phi[k] phi[k + m]`` over the windows of ``n`` samples, ``0 <= m < n <= n_cut``.
 
-    ``sum_j |z[j+n] - z[j]|^2`` is expanded into two partial sums of
-    ``|z|^2`` and the autocorrelation, which an FFT gives for all lags at once.
+    The translation variables' increment over the window ``t + 1 .. t + n`` is
+    ``sum_k phi[k] e^{i k c}``, so its squared modulus is
+    ``sum_m (2 - [m = 0]) cos(m c) sum_k phi[k] phi[k + m]`` with both ``k`` and
+    ``k + m`` in the window: the sums over the windows do not depend on ``c``.
+    Two prefix sums of the lagged products give all of them: with
+    ``C[i] = sum_{k < i} phi[k] phi[k + m]`` and ``D[i] = sum_{s < i} C[s]``,
+    ``S = D[N - m + 1] - D[n - m + 1] - D[N - n + 1]`` (``D[1] = 0``).
     """
-    n_pts = z.shape[1]
-    power = np.abs(z) ** 2
-    csum = np.concatenate((np.zeros((z.shape[0], 1)), np.cumsum(power, axis=1)), axis=1)
-    spectrum = np.fft.fft(z, 2 * n_pts, axis=1)
-    autocorr = np.fft.ifft(np.abs(spectrum) ** 2, axis=1).real
+    n_pts = phi.size
+    lagged = np.lib.stride_tricks.sliding_window_view(np.concatenate((phi, np.zeros(n_cut))), n_pts)[:n_cut]
+    products = phi[None, :] * lagged  # row m: phi[k] phi[k + m], zero where k + m >= N
+    c_sum = np.zeros((n_cut, n_pts + 2))
+    np.cumsum(products, axis=1, out=c_sum[:, 1:n_pts + 1])
+    c_sum[:, n_pts + 1] = c_sum[:, n_pts]
+    d_sum = np.concatenate((np.zeros((n_cut, 1)), np.cumsum(c_sum, axis=1)), axis=1)
+    n = np.arange(1, n_cut + 1)[:, None]
+    m = np.arange(n_cut)[None, :]
+    inside = m < n
+    rows = np.broadcast_to(m, inside.shape)
+    first = np.where(inside, n - m + 1, 0)
+    s = d_sum[rows, n_pts - m + 1] - d_sum[rows, first] - d_sum[rows, n_pts - n + 1]
+    return np.where(inside, s, 0.0)
+
+
+def _mean_square_displacement(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
+    """``M_c(n) = mean_t |z_c[t + n] - z_c[t]|^2`` for ``n = 1 .. n_cut`` and each ``c`` (one row per ``c``),
+    ``z_c = cumsum(phi_j e^{i j c})``, from the ``c``-independent lag sums (:func:`_lag_sums`): a
+    ``(n_c, n_cut) x (n_cut, n_cut)`` product instead of one path of ``N`` complex values per ``c``."""
+    n_pts = phi.size
+    m = np.arange(n_cut)
+    weights = np.where(m == 0, 1.0, 2.0)
     lags = np.arange(1, n_cut + 1)
-    total = csum[:, [n_pts]] - csum[:, lags] + csum[:, n_pts - lags] - 2.0 * autocorr[:, lags]
-    return total / (n_pts - lags)
+    return (np.cos(np.outer(c, m)) * weights) @ _lag_sums(phi, n_cut).T / (n_pts - lags)
 
 
 def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
@@ -203,12 +229,10 @@ def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
     if phi.size < MIN_01_POINTS or not np.all(np.isfinite(phi)):
         raise ValueError(f"zero_one_test needs >= {MIN_01_POINTS} finite values, got {phi.size}")
     c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
-    j = np.arange(1, phi.size + 1)
-    z = np.cumsum(phi[None, :] * np.exp(1j * np.outer(c, j)), axis=1)
     n_cut = phi.size // 10
     lags = np.arange(1, n_cut + 1, dtype=float)
     oscillation = phi.mean() ** 2 * (1.0 - np.cos(np.outer(c, lags))) / (1.0 - np.cos(c))[:, None]
-    d = _mean_square_displacement(z, n_cut) - oscillation
+    d = _mean_square_displacement(phi, c, n_cut) - oscillation
     return float(np.median(_row_correlation(lags, d)))
 
 

@@ -171,9 +171,8 @@ class FmuSession:
         try:
             slave.reset()
             fmi.forget_arrays()
-            names = list(params.as_dict()) + ["X", "V", "rtol", "atol"]
-            values = list(params.as_dict().values()) + [x0, v0, settings.rtol, settings.atol]
-            fmi.set_reals(names, values)
+            values = params.as_dict()
+            fmi.set_reals([*values, "X", "V", "rtol", "atol"], [*values.values(), x0, v0, settings.rtol, settings.atol])
             fmi.set_integers(["solver"], [SOLVERS[settings.solver]])
             if stiffness is not None:
                 self._set_stiffness(stiffness)
@@ -401,9 +400,17 @@ def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:
     return Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
 
 
+#: The resolved FMU path of each path as given, per working directory (a chart cell asks for its session
+#: several times, and resolving the path is a third of the cost of asking).
+_RESOLVED: dict[tuple[str, str], str] = {}
+
+
 def get_session(fmu_path: str | os.PathLike | None = None) -> FmuSession:
     """The per-process FMU session for ``fmu_path`` (created on first use)."""
-    key = str(fmu_file(fmu_path).resolve())
+    given = (os.getcwd(), str(fmu_file(fmu_path)))
+    key = _RESOLVED.get(given)
+    if key is None:
+        key = _RESOLVED[given] = str(Path(given[1]).resolve())
     if key not in _SESSIONS:
         _SESSIONS[key] = FmuSession(key)
     return _SESSIONS[key]

@@ -151,10 +151,10 @@ class DaskEngine:
         return max(1, sum(self.client.nthreads().values()))
 
     def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
-             total: int | None = None) -> Iterator[tuple[int, Any]]:
+             total: int | None = None, chunk: int | None = None) -> Iterator[tuple[int, Any]]:
         """Yield ``(index, func(*args))`` per point as chunks finish; see :mod:`pysim.runs.engines`."""
         workers = self.workers
-        chunks = chunked(points, chunk_size(total, workers))
+        chunks = chunked(points, chunk or chunk_size(total, workers))
 
         def submit(chunk: list[IndexedArgs]):
             return self.client.submit(run_chunk, func, chunk, pure=False)

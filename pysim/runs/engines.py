@@ -138,8 +138,9 @@ class Engine(Protocol):
     workers: int
 
     def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
-             total: int | None = None) -> Iterator[tuple[int, Any]]:
-        """Yield ``(index, func(*args))`` per point, in completion order."""
+             total: int | None = None, chunk: int | None = None) -> Iterator[tuple[int, Any]]:
+        """Yield ``(index, func(*args))`` per point, in completion order; ``chunk`` points per scheduled
+        task (default :func:`chunk_size`)."""
 
     def close(self) -> None:
         """Release the workers."""
@@ -151,7 +152,7 @@ class SerialEngine:
     workers = 1
 
     def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
-             total: int | None = None) -> Iterator[tuple[int, Any]]:
+             total: int | None = None, chunk: int | None = None) -> Iterator[tuple[int, Any]]:
         for index, args in points:
             yield index, func(*args)
 
@@ -185,8 +186,8 @@ class ProcessEngine:
         return self._pool
 
     def imap(self, func: Callable[..., Any], points: Iterable[IndexedArgs],
-             total: int | None = None) -> Iterator[tuple[int, Any]]:
-        chunks = chunked(points, chunk_size(total, self.workers))
+             total: int | None = None, chunk: int | None = None) -> Iterator[tuple[int, Any]]:
+        chunks = chunked(points, chunk or chunk_size(total, self.workers))
         window = CHUNKS_IN_FLIGHT_PER_WORKER * self.workers
         in_flight: dict[cf.Future, tuple[list[IndexedArgs], cf.ProcessPoolExecutor, int]] = {}
 

@@ -42,6 +42,7 @@ def imap_points(
     desc: str = "points",
     total: int | None = None,
     progress: bool = True,
+    chunk: int | None = None,
 ) -> Iterator[tuple[int, Any]]:
     """Yield ``(index, func(*args))`` for each argument tuple, in completion order.
 
@@ -66,6 +67,9 @@ def imap_points(
         Number of points, for the progress bar (default ``len(arguments)``).
     progress : bool
         Show a tqdm progress bar on stderr.
+    chunk : int, optional
+        Points per scheduled task; default :func:`pysim.runs.engines.chunk_size` (about eight tasks per
+        worker). ``1`` for a few long points of unequal cost, so that no two of them queue on one worker.
     """
     if not isinstance(arguments, Sequence):
         arguments = list(arguments)
@@ -88,7 +92,7 @@ def imap_points(
             engine, owned = (SerialEngine() if jobs <= 1 else ProcessEngine(jobs)), True
         try:
             points = ((index, tuple(arguments[index])) for index in missing)
-            for index, value in engine.imap(func, points, total=len(missing)):
+            for index, value in engine.imap(func, points, total=len(missing), chunk=chunk):
                 if store is not None:
                     store.put(point_key(func, tuple(arguments[index])), value)
                 yield index, value

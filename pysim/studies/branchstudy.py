@@ -251,8 +251,16 @@ def study_continuation(sweeps: list[tuple[GearSystem, OrbitSettings, object]],
         values = [r.value for r in sweep.rows]
         span = max(values) - min(values)
         tasks += [(system, lengths, sweep.param, b, span) for b in sweep.boundaries]
-    boundaries = [r for _, r in sorted(imap_points(boundary_continuation, tasks, jobs=jobs,
-                                                   desc="continuation at the boundaries"), key=lambda t: t[0])]
-    at_points = [r for _, r in sorted(imap_points(point_orbits, points, jobs=jobs,
-                                                  desc="orbits at the study points"), key=lambda t: t[0])]
-    return ContinuationStudy(boundaries, at_points, BOUNDARY_WINDOW, NEWTON_PERIODS, time.perf_counter() - t0)
+    # One pass over both kinds, the study points (a few seconds each, against a fraction of a second per
+    # boundary) first and one point per task: the boundaries fill the workers while the points run,
+    # instead of two passes each ending with a worker idle behind the last long point.
+    work = [("point", *p) for p in points] + [("boundary", *t) for t in tasks]
+    results = [r for _, r in sorted(imap_points(_continuation_task, work, jobs=jobs, chunk=1,
+                                                desc="continuation (study points, boundaries)"), key=lambda t: t[0])]
+    return ContinuationStudy(results[len(points):], results[:len(points)], BOUNDARY_WINDOW, NEWTON_PERIODS,
+                             time.perf_counter() - t0)
+
+
+def _continuation_task(kind: str, *args) -> PointOrbits | BoundaryContinuation:
+    """One task of :func:`study_continuation`: :func:`point_orbits` or :func:`boundary_continuation`."""
+    return point_orbits(*args) if kind == "point" else boundary_continuation(*args)

@@ -22,6 +22,7 @@ from pysim.dynamics.orbit import Orbit, integrate_orbit
 from pysim.params import GearParams, mean_stiffness
 from pysim.plots import figures as plots
 from pysim.records import to_data
+from pysim.runs.engines import ProcessEngine, active_engine, use_engine
 from pysim.runs.parallel import default_jobs, imap_points
 from pysim.runs.provenance import provenance
 from pysim.seed import IMPACT_WINDOW, OMEGA_RANGE, STUDY_POINTS, TABLE2, TABLE2_ZETA, TABLE3, TABLE3_OMEGA, ZETA_RANGE
@@ -218,10 +219,21 @@ def _closest_reading(cfg: StudyConfig, alt: list[Reading], out: Path, jobs: int 
 
 
 def reproduce(out: Path, jobs: int | None = None, quick: bool = False) -> int:
-    """Run the seed study and write ``out/REPORT.md``, ``out/study.json`` and the figures."""
+    """Run the seed study and write ``out/REPORT.md``, ``out/study.json`` and the figures.
+
+    Every phase runs on the active engine, else on one pool of ``jobs`` local workers kept for the whole
+    study (each worker loads the FMU once, instead of a new pool per sweep, boundary search and map).
+    """
+    jobs = jobs or default_jobs()
+    if active_engine() is not None or jobs <= 1:
+        return _reproduce(out, jobs, quick)
+    with use_engine(ProcessEngine(jobs)):
+        return _reproduce(out, jobs, quick)
+
+
+def _reproduce(out: Path, jobs: int, quick: bool) -> int:
     t_start = time.perf_counter()
     cfg = StudyConfig.quick() if quick else StudyConfig()
-    jobs = jobs or default_jobs()
     out.mkdir(parents=True, exist_ok=True)
     timings: list[Phase] = []
 
