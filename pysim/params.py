@@ -7,7 +7,7 @@ study's Table 1 (``zeta = 0.02``, ``Omega = 0.7``).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -119,7 +119,12 @@ class GearParams:
 
     def as_dict(self) -> dict[str, float]:
         """Mapping of FMU variable name to value."""
-        return asdict(self)
+        # the fields are plain floats: a shallow mapping is asdict's, without its recursive copy (a tenth
+        # of the cost of starting a short FMU run)
+        return {name: getattr(self, name) for name in _PARAMETER_NAMES}
+
+
+_PARAMETER_NAMES = tuple(f.name for f in fields(GearParams))
 
 
 def contact_region(x: float) -> int:

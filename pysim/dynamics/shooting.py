@@ -112,10 +112,11 @@ def _run(system: GearSystem, x: np.ndarray, n: int, with_jacobian: bool) -> MapE
     rows = run.rows
     monodromy = None
     if with_jacobian:
-        monodromy = np.eye(2)
-        for jacobian in run.extra:  # the Jacobian of each period's step, multiplied over the n periods
-            monodromy = np.reshape(jacobian, (2, 2)) @ monodromy
-    points = np.vstack((np.asarray(x, float)[None, :], rows[:, :2]))
+        jacobians = run.extra.reshape(n, 2, 2)  # each period's step, multiplied over the n periods
+        monodromy = jacobians[0].copy() if n else np.eye(2)
+        for jacobian in jacobians[1:]:
+            monodromy = jacobian @ monodromy
+    points = np.concatenate((np.asarray(x, float)[None, :], rows[:, :2]))
     return MapEvaluation(points, monodromy, float(rows[:, 2].min()), float(rows[:, 3].max()),
                          run.contact_changes, run.grazings)
 

@@ -118,7 +118,7 @@ class FmuSession:
         vr = self.fmi.scalar_vr
         n_real = len(STEP_OUTPUTS)
         self._real_vrs = (ctypes.c_uint * n_real)(*(vr(n) for n in STEP_OUTPUTS))
-        self._real_vrs_address = ctypes.addressof(self._real_vrs)
+        self._read_vrs: dict[tuple[str, ...], ctypes.Array | None] = {}
         # the counters and the state read around every run, on the same plain-address path as the steps
         self._counter_vrs = (ctypes.c_uint * len(STEP_COUNTERS))(*(vr(n) for n in STEP_COUNTERS))
         self._counter_values = (ctypes.c_int * len(STEP_COUNTERS))()
@@ -260,7 +260,12 @@ class FmuSession:
         x_start, v_start = self.state()
         before = self.counters()
         h = self._period if steps_per_period == 1 else self._period / steps_per_period
-        if read_each_step:
+        vrs = self._outputs_with(read_each_step) if read_each_step else None
+        if vrs is not None:
+            # the further outputs read with the step's outputs, in one fmi2GetReal per step
+            both = self._step_loop(n_steps, h, np.empty((n_steps, len(vrs))), vrs)
+            rows, extra = both[:, :self._n_real], both[:, self._n_real:]
+        elif read_each_step:  # some are array elements (FMI 3.0): read by name
             rows, extra = np.empty((n_steps, self._n_real)), np.empty((n_steps, len(read_each_step)))
             for i in range(n_steps):
                 rows[i] = self.step(h)
@@ -291,8 +296,24 @@ class FmuSession:
             out = np.empty((n, self._n_real))
         if self._batch is not None and h == self._period and n >= BATCH_MIN_PERIODS:
             return self._run_periods(n, out)
+        return self._step_loop(n, h, out, self._real_vrs)
+
+    def _outputs_with(self, names: tuple[str, ...]) -> ctypes.Array | None:
+        """The value references of :data:`STEP_OUTPUTS` followed by ``names`` (made once per tuple), or None
+        when one of ``names`` is an array element (the plain-address read takes scalars only)."""
+        if names not in self._read_vrs:
+            try:
+                extra = [self.fmi.scalar_vr(name) for name in names]
+            except ValueError:
+                self._read_vrs[names] = None
+            else:
+                self._read_vrs[names] = (ctypes.c_uint * (self._n_real + len(names)))(*self._real_vrs, *extra)
+        return self._read_vrs[names]
+
+    def _step_loop(self, n: int, h: float, out: np.ndarray, vrs: ctypes.Array) -> np.ndarray:
+        """``n`` steps of ``h``, each followed by one read of ``vrs`` into the next row of ``out``."""
         do_step, get_real, component = self._do_step, self._get_real, self._component
-        vrs, n_real = self._real_vrs_address, self._n_real
+        n_real, vrs = len(vrs), ctypes.addressof(vrs)
         row, stride = out.ctypes.data, out.strides[0]
         t = self._time
         for i in range(n):
@@ -401,16 +422,16 @@ def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:
 
 
 #: The resolved FMU path of each path as given, per working directory (a chart cell asks for its session
-#: several times, and resolving the path is a third of the cost of asking).
-_RESOLVED: dict[tuple[str, str], str] = {}
+#: several times, a continuation tens of thousands, and resolving the path is most of the cost of asking).
+_RESOLVED: dict[tuple[str, object], str] = {}
 
 
 def get_session(fmu_path: str | os.PathLike | None = None) -> FmuSession:
     """The per-process FMU session for ``fmu_path`` (created on first use)."""
-    given = (os.getcwd(), str(fmu_file(fmu_path)))
+    given = (os.getcwd(), os.fspath(fmu_path) if fmu_path else os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
     key = _RESOLVED.get(given)
     if key is None:
-        key = _RESOLVED[given] = str(Path(given[1]).resolve())
+        key = _RESOLVED[given] = str(fmu_file(fmu_path).resolve())
     if key not in _SESSIONS:
         _SESSIONS[key] = FmuSession(key)
     return _SESSIONS[key]

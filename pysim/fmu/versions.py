@@ -75,6 +75,8 @@ class _Adapter:
             self._array_start[v.valueReference] = start if start.size == size else np.full(size, start[0])
         self._arrays: dict[int, np.ndarray] = {}
         self.forget_arrays()
+        # the value references of each list of names set so far, when all are scalars (else None)
+        self._scalar_vrs: dict[tuple[str, ...], list[int] | None] = {}
 
     def has(self, name: str) -> bool:
         return name in self.elements
@@ -91,6 +93,15 @@ class _Adapter:
         self._arrays = {vr: start.copy() for vr, start in self._array_start.items()}
 
     def _set(self, names: list[str], values: list, setter: Callable) -> None:
+        key = tuple(names)
+        scalar_vrs = self._scalar_vrs.get(key)
+        if scalar_vrs is None and key not in self._scalar_vrs:
+            elements = [self.elements[name] for name in names]
+            scalar_vrs = self._scalar_vrs[key] = (
+                [e.vr for e in elements] if all(e.index < 0 for e in elements) else None)
+        if scalar_vrs is not None:  # the frequent case (every run's start): no array to merge
+            setter(scalar_vrs, list(values))
+            return
         vrs, flat, arrays = [], [], {}
         for name, value in zip(names, values):
             element = self.elements[name]
