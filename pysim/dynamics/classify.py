@@ -168,23 +168,32 @@ def _lag_sums(phi: np.ndarray, n_cut: int) -> np.ndarray:
     ``sum_k phi[k] e^{i k c}``, so its squared modulus is
     ``sum_m (2 - [m = 0]) cos(m c) sum_k phi[k] phi[k + m]`` with both ``k`` and
     ``k + m`` in the window: the sums over the windows do not depend on ``c``.
-    Two prefix sums of the lagged products give all of them: with
-    ``C[i] = sum_{k < i} phi[k] phi[k + m]`` and ``D[i] = sum_{s < i} C[s]``,
-    ``S = D[N - m + 1] - D[n - m + 1] - D[N - n + 1]`` (``D[1] = 0``).
+    With ``q[k] = phi[k] phi[k + m]`` and ``D[i] = sum_{k <= i - 2} (i - 1 - k) q[k]`` (the
+    prefix sum of the prefix sums), ``S = D[N - m + 1] - D[n - m + 1] - D[N - n + 1]``.
+    Only ``D`` near both ends is needed: its first ``n_cut + 2`` values from the first
+    ``q``, and ``D[N - j + 1] = (N - j) sum_{k < N - j} q[k] - sum_{k < N - j} k q[k]``
+    from the whole sums less the last ``j`` terms, so the cost is two passes over the
+    lagged products (no prefix sum along them).
     """
     n_pts = phi.size
     lagged = np.lib.stride_tricks.sliding_window_view(np.concatenate((phi, np.zeros(n_cut))), n_pts)[:n_cut]
     products = phi[None, :] * lagged  # row m: phi[k] phi[k + m], zero where k + m >= N
-    c_sum = np.zeros((n_cut, n_pts + 2))
-    np.cumsum(products, axis=1, out=c_sum[:, 1:n_pts + 1])
-    c_sum[:, n_pts + 1] = c_sum[:, n_pts]
-    d_sum = np.concatenate((np.zeros((n_cut, 1)), np.cumsum(c_sum, axis=1)), axis=1)
+    k = np.arange(n_pts, dtype=float)
+    # D[i] for i = 0 .. n_cut + 1 (the windows' starts)
+    head = np.zeros((n_cut, n_cut + 2))
+    head[:, 2:] = np.cumsum(np.cumsum(products[:, :n_cut], axis=1), axis=1)
+    # D[N - j + 1] for j = 0 .. n_cut (the windows' ends), from the sums without the last j terms
+    tail = products[:, n_pts - n_cut:][:, ::-1]  # q[N - 1], q[N - 2], ...
+    j = np.arange(n_cut + 1)
+    below0 = products.sum(axis=1)[:, None] - np.concatenate((np.zeros((n_cut, 1)), np.cumsum(tail, axis=1)), axis=1)
+    below1 = (products @ k)[:, None] - np.concatenate(
+        (np.zeros((n_cut, 1)), np.cumsum(tail * k[n_pts - n_cut:][::-1], axis=1)), axis=1)
+    end = (n_pts - j)[None, :] * below0 - below1
     n = np.arange(1, n_cut + 1)[:, None]
     m = np.arange(n_cut)[None, :]
     inside = m < n
     rows = np.broadcast_to(m, inside.shape)
-    first = np.where(inside, n - m + 1, 0)
-    s = d_sum[rows, n_pts - m + 1] - d_sum[rows, first] - d_sum[rows, n_pts - n + 1]
+    s = end[rows, m] - head[rows, np.where(inside, n - m + 1, 0)] - end[rows, n]
     return np.where(inside, s, 0.0)
 
 
