@@ -22,7 +22,7 @@ from pysim.dynamics.orbit import Orbit, integrate_orbit
 from pysim.params import GearParams, mean_stiffness
 from pysim.plots import figures as plots
 from pysim.records import to_data
-from pysim.runs.engines import ProcessEngine, active_engine, use_engine
+from pysim.runs.engines import ProcessEngine, SerialEngine, active_engine, use_engine
 from pysim.runs.parallel import default_jobs, imap_points
 from pysim.runs.provenance import provenance
 from pysim.seed import IMPACT_WINDOW, OMEGA_RANGE, STUDY_POINTS, TABLE2, TABLE2_ZETA, TABLE3, TABLE3_OMEGA, ZETA_RANGE
@@ -126,6 +126,11 @@ def _bifurcation_figure(sweep: SweepStudy, clouds: Clouds, path: Path, title: st
     plots.bifurcation(np.array([r.value for r in rows]), [clouds[(r.direction, r.value)] for r in rows],
                       [r.label for r in rows], np.array([np.nan if r.lle is None else r.lle for r in rows]),
                       sweep.param, path, title)
+
+
+def _draw(figure, *args) -> None:
+    """One figure of the report: ``figure(*args)`` (a module-level function, so that a worker can draw it)."""
+    figure(*args)
 
 
 def _study_point(system: GearSystem, lengths: OrbitSettings, param: str, value: float) -> tuple[StudyPoint, Orbit]:
@@ -268,19 +273,24 @@ def _reproduce(out: Path, jobs: int, quick: bool) -> int:
                        QUICK_RESOLUTION if quick else REPORT_RESOLUTION, jobs)]
 
     t_figures = time.perf_counter()
-    _bifurcation_figure(omega, omega_clouds, out / "fig3a_bifurcation_omega.png",
-                        f"Poincaré X vs Omega (zeta = {TABLE2_ZETA:g}, zero initial conditions)")
-    _bifurcation_figure(zeta, zeta_clouds, out / "fig3b_bifurcation_zeta.png",
-                        f"Poincaré X vs zeta (Omega = {TABLE3_OMEGA:g}, zero initial conditions)")
-    for p, dense in points:
-        plots.study_panel(dense.t, dense.x, dense.v, dense.poincare, dense.params.Omega,
-                          out / f"panel_{p.param}_{p.value:g}.png",
-                          f"{p.param} = {p.value:g}: {p.exact.label} (exact), {p.cvode.label} (CVODE)")
-    plots.impact_state_map(imap.x0, imap.v0, imap.impact, out / "fig7_impact_states.png",
-                           f"impact states, Omega = {IMPACT_WINDOW.Omega:g}, zeta = {IMPACT_WINDOW.zeta:g}")
     names = [f"#{a.index} {a.label} type {a.impact} ({a.count})" for a in imap.attractors]
-    plots.attractor_map(imap.x0, imap.v0, imap.attractor, names, out / "fig7_attractors.png",
-                        "attractor reached from each initial condition")
+    figures = [(plots.study_panel, dense.t, dense.x, dense.v, dense.poincare, dense.params.Omega,
+                out / f"panel_{p.param}_{p.value:g}.png",
+                f"{p.param} = {p.value:g}: {p.exact.label} (exact), {p.cvode.label} (CVODE)") for p, dense in points]
+    figures += [
+        (_bifurcation_figure, omega, omega_clouds, out / "fig3a_bifurcation_omega.png",
+         f"Poincaré X vs Omega (zeta = {TABLE2_ZETA:g}, zero initial conditions)"),
+        (_bifurcation_figure, zeta, zeta_clouds, out / "fig3b_bifurcation_zeta.png",
+         f"Poincaré X vs zeta (Omega = {TABLE3_OMEGA:g}, zero initial conditions)"),
+        (plots.impact_state_map, imap.x0, imap.v0, imap.impact, out / "fig7_impact_states.png",
+         f"impact states, Omega = {IMPACT_WINDOW.Omega:g}, zeta = {IMPACT_WINDOW.zeta:g}"),
+        (plots.attractor_map, imap.x0, imap.v0, imap.attractor, names, out / "fig7_attractors.png",
+         "attractor reached from each initial condition")]
+    # drawn on the study's workers, a figure per task (most of a figure's time is matplotlib's rendering);
+    # not through imap_points: a figure is not a point to store, it is redrawn on every run
+    engine = active_engine() or SerialEngine()
+    for _ in engine.imap(_draw, enumerate(figures), total=len(figures), chunk=1):
+        pass
     timings.append(Phase("figures", time.perf_counter() - t_figures, False))
 
     data = StudyData(config=cfg, quick=quick, jobs=jobs, omega=omega, zeta=zeta,
