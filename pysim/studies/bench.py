@@ -172,6 +172,13 @@ ORBIT_TIMED_PERIODS = 20000
 #: pysim's batch entry point (one doStep(T) per period, a record per period).
 FMU_PERIOD_TARGET = 1.2e-6
 BATCH_PERIOD_TARGET = 1.5e-6
+#: The callgrind probe (mk/bench.mk builds it) and its two run lengths: instructions per period =
+#: (count over the longer - count over the shorter) / their difference, on the attractor.
+ORBIT_COST_PROGRAM = Path(__file__).resolve().parents[2] / "build" / "orbit_cost"
+CALLGRIND_PERIODS = (2000, 4000)
+#: Instructions per period on the orbits before issue 21 (callgrind, the same probe and method, FMU of
+#: main at 61d9b57; fmu_build/README.md, "Cost per period").
+INSTRUCTIONS_BEFORE = {"P3 Omega=1.3": 19_503, "P1 Omega=0.7 zeta=0.0025": 28_570}
 
 
 def orbit_cost(repeats: int = REPEATS) -> dict:
@@ -204,6 +211,31 @@ def orbit_cost(repeats: int = REPEATS) -> dict:
 
 
 # ------------------------------------------------------------ the seed study
+def _callgrind_count(params: GearParams, start: tuple[float, float], periods: int) -> int:
+    """Instructions callgrind counts for one run of the probe over ``periods`` periods."""
+    fmu_library = Path(get_session().unzip_dir) / "binaries" / "linux64" / "SpurGearPair.so"
+    if not ORBIT_COST_PROGRAM.is_file():
+        raise FileNotFoundError(f"{ORBIT_COST_PROGRAM} is missing: `make bench` builds it (mk/bench.mk)")
+    cmd = ["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", str(ORBIT_COST_PROGRAM),
+           str(fmu_library), repr(params.Omega), repr(params.zeta), repr(start[0]), repr(start[1]), str(periods)]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    for line in done.stderr.splitlines():
+        if "Collected :" in line:
+            return int(line.split("Collected :")[1])
+    raise RuntimeError(f"no callgrind count in the output of {' '.join(cmd)}:\n{done.stderr[-400:]}")
+
+
+def instruction_counts() -> dict:
+    """Instructions per period on the issue-21 orbits (callgrind), beside the counts before issue 21."""
+    short, long = CALLGRIND_PERIODS
+    out = {}
+    for name, params, start in BENCH_ORBITS:
+        counts = [_callgrind_count(params, start, n) for n in CALLGRIND_PERIODS]
+        out[name] = {"before": INSTRUCTIONS_BEFORE[name], "now": (counts[1] - counts[0]) / (long - short),
+                     "counts": dict(zip(map(str, CALLGRIND_PERIODS), counts))}
+    return out
+
+
 def _group_pss_kib(pgid: int) -> int:
     """Memory of all processes in a process group (Linux /proc).
 
@@ -292,6 +324,9 @@ def _print_summary(data: dict) -> None:
     print(f"{'exact C':10} {_fmt_seconds(c):>12} {'':>19}  one doStep of {data['exact_c_only']['periods']} "
           f"periods (no Python)")
     print("\n".join(describe_profile_cost(data["stiffness_profile"])))
+    for name, count in data["instructions_per_period"].items():
+        print(f"{name}: {count['now']:,.0f} instructions per period (callgrind; before issue 21 "
+              f"{count['before']:,}: {100 * (count['now'] / count['before'] - 1):+.0f} %)")
     print()
     for t in data["targets"]:
         print(f"{'PASS' if t['pass'] else 'MISS'}  {t['target']:45} measured {t['measured']:.1f}{t['unit']}")
@@ -333,6 +368,8 @@ def run(out: Path, repeats: int, reproduce: str, reproduce_timeout: float) -> di
     data["stiffness_profile"] = profile_cost(omegas)
     print("the exact solver on the issue-21 orbits ...", flush=True)
     data["orbit_cost"] = orbit_cost()
+    print("instructions per period on those orbits (callgrind) ...", flush=True)
+    data["instructions_per_period"] = instruction_counts()
 
     targets = []
     for name, cost in data["orbit_cost"].items():
