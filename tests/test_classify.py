@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysim.dynamics.classify import _mean_square_displacement, classify, detect_period, zero_one_test
+from pysim.dynamics.classify import _displacement_less_oscillation, classify, detect_period, zero_one_test
 
 N_POINTS = 512
 
@@ -188,54 +188,63 @@ def test_quasi_periodic_keeps_the_strict_drift_bound() -> None:
     assert result.label == "unresolved", result.reason
 
 
-def _mean_square_displacement_by_definition(x: np.ndarray, c: float, n_cut: int) -> np.ndarray:
-    """Gottwald & Melbourne's M_c(n), n = 1 .. n_cut, straight from the translation variables (the oracle
-    of the lag-sum form the classifier uses): p + i q = cumsum(x_j e^{i j c}), then the mean over j of
-    |(p + i q)[j + n] - (p + i q)[j]|^2."""
-    z = np.cumsum(x * np.exp(1j * c * np.arange(1, x.size + 1)))
-    return np.array([np.mean(np.abs(z[n:] - z[:-n]) ** 2) for n in range(1, n_cut + 1)])
+def _displacement_by_definition(x: np.ndarray, c: float, n_cut: int) -> np.ndarray:
+    """Gottwald & Melbourne's D_c(n) = M_c(n) - mean(x)^2 (1 - cos nc) / (1 - cos c), n = 1 .. n_cut, straight
+    from the translation variables p + i q = cumsum(x_j e^{i j c}) and M_c(n) = mean over j of
+    |(p + i q)[j + n] - (p + i q)[j]|^2, in long double (the oracle of the classifier's closed form)."""
+    x, c = x.astype(np.longdouble), np.longdouble(c)
+    j = np.arange(1, x.size + 1, dtype=np.longdouble)
+    p, q = np.cumsum(x * np.cos(j * c)), np.cumsum(x * np.sin(j * c))
+    lags = np.arange(1, n_cut + 1, dtype=np.longdouble)
+    m = np.array([np.mean((p[n:] - p[:-n]) ** 2 + (q[n:] - q[:-n]) ** 2) for n in range(1, n_cut + 1)])
+    return m - x.mean() ** 2 * (1 - np.cos(lags * c)) / (1 - np.cos(c))
 
 
 def _zero_one_by_definition(x: np.ndarray, seed: int = 0, n_c: int = 100) -> float:
     """The 0-1 test's K from the definition (same frequencies c as zero_one_test's seed)."""
     c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
-    n_cut = x.size // 10
-    lags = np.arange(1, n_cut + 1, dtype=float)
+    lags = np.arange(1, x.size // 10 + 1, dtype=np.longdouble)
     k = []
     for ci in c:
-        d = _mean_square_displacement_by_definition(x, ci, n_cut)
-        d -= x.mean() ** 2 * (1.0 - np.cos(lags * ci)) / (1.0 - np.cos(ci))
-        k.append(np.corrcoef(lags, d)[0, 1])
+        d = _displacement_by_definition(x, ci, x.size // 10)
+        lc, dc = lags - lags.mean(), d - d.mean()
+        k.append(float((lc * dc).sum() / np.sqrt((lc ** 2).sum() * (dc ** 2).sum())))
     return float(np.median(k))
 
 
 def _series(kind: str, n: int, rng: np.random.Generator) -> np.ndarray:
+    j = np.arange(n)
     if kind == "noise":
         return rng.normal(size=n) + rng.uniform(-3.0, 3.0)
     if kind == "quasi-periodic":
-        j = np.arange(n)
         return 2.5 + np.sin(0.7 * j) + 0.3 * np.sin(np.sqrt(2.0) * j)
+    if kind == "regular far from 0":  # D is a remainder of M a million times smaller
+        return 3.0 + 1e-3 * np.sin(0.7 * j) + 1e-4 * np.sin(np.sqrt(2.0) * j)
     return _logistic_points(n, x0=rng.uniform(0.1, 0.9))[:, 0] + 1.5
 
 
-@pytest.mark.parametrize("kind", ["noise", "quasi-periodic", "logistic"])
-def test_mean_square_displacement_matches_its_definition(kind: str) -> None:
+KINDS = ["noise", "quasi-periodic", "regular far from 0", "logistic"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_displacement_matches_its_definition(kind: str) -> None:
     rng = np.random.default_rng(5)
     for n in (30, 97, 512, 1031):
         x = _series(kind, n, rng)
         c = rng.uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, 7)
-        got = _mean_square_displacement(x, c, n // 10)
-        want = np.array([_mean_square_displacement_by_definition(x, ci, n // 10) for ci in c])
-        assert np.abs(got - want).max() <= 1e-12 * np.abs(want).max()
+        got = _displacement_less_oscillation(x, c, n // 10)
+        want = np.array([_displacement_by_definition(x, ci, n // 10) for ci in c], dtype=float)
+        # 1e-10 of D: measured up to 2.5e-11 on the regular series far from 0 (the FFT of the paths, which the
+        # classifier used before, 2.4e-10 there) and 1e-13 on the others
+        assert np.abs(got - want).max() <= 1e-10 * np.abs(want).max(), kind
 
 
-@pytest.mark.parametrize("kind, verdict", [("noise", 1.0), ("quasi-periodic", 0.0), ("logistic", 1.0)])
+@pytest.mark.parametrize("kind, verdict", [("noise", 1.0), ("quasi-periodic", 0.0), ("regular far from 0", 0.0),
+                                           ("logistic", 1.0)])
 def test_zero_one_test_matches_its_definition(kind: str, verdict: float) -> None:
     x = _series(kind, 512, np.random.default_rng(11))
     k = zero_one_test(x)
-    # quasi-periodic K is the correlation of a displacement that the oscillation term nearly cancels, so
-    # rounding reaches it at the 1e-11 level
-    assert k == pytest.approx(_zero_one_by_definition(x), abs=1e-9)
+    assert k == pytest.approx(_zero_one_by_definition(x), abs=1e-10)
     assert abs(k - verdict) < 0.1
 
 

@@ -40,6 +40,7 @@ a stable periodic orbit of the damped gear has ``LLE ~ -zeta``.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -197,15 +198,42 @@ def _lag_sums(phi: np.ndarray, n_cut: int) -> np.ndarray:
     return np.where(inside, s, 0.0)
 
 
-def _mean_square_displacement(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
-    """``M_c(n) = mean_t |z_c[t + n] - z_c[t]|^2`` for ``n = 1 .. n_cut`` and each ``c`` (one row per ``c``),
-    ``z_c = cumsum(phi_j e^{i j c})``, from the ``c``-independent lag sums (:func:`_lag_sums`): a
-    ``(n_c, n_cut) x (n_cut, n_cut)`` product instead of one path of ``N`` complex values per ``c``."""
+def _displacement_less_oscillation(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
+    """``D_c(n) = M_c(n) - mean(phi)^2 (1 - cos n c) / (1 - cos c)`` for ``n = 1 .. n_cut`` and each ``c``
+    (one row per ``c``), ``M_c(n) = mean_t |z_c[t + n] - z_c[t]|^2`` with ``z_c = cumsum(phi_j e^{i j c})``.
+
+    With ``phi = mu + psi`` the increment of ``z_c`` is ``mu E + Z``, ``E`` that of ``cumsum(e^{i j c})``
+    and ``Z`` that of ``cumsum(psi_j e^{i j c})``. ``|E|^2 = (1 - cos n c) / (1 - cos c)`` for every
+    window, so the oscillation term is ``mu^2 |E|^2`` exactly and ``D = mean |Z|^2 + 2 mu mean Re(E* Z)``:
+    the first from the lag sums of ``psi`` (:func:`_lag_sums`), the second from ``E* Z = conj(G_n)
+    sum_{r < n} psi[t + 1 + r] e^{i r c}`` (``G_n = sum_{s < n} e^{i s c}``), whose sum over the windows
+    needs only prefix sums of ``psi``. Nothing of size ``mu^2`` is formed, so a regular orbit far from
+    ``X = 0``, where ``D`` is a small remainder of ``M``, keeps its digits.
+    """
     n_pts = phi.size
+    mu = phi.mean()
+    psi = phi - mu
     m = np.arange(n_cut)
-    weights = np.where(m == 0, 1.0, 2.0)
     lags = np.arange(1, n_cut + 1)
-    return (np.cos(np.outer(c, m)) * weights) @ _lag_sums(phi, n_cut).T / (n_pts - lags)
+    weights = np.where(m == 0, 1.0, 2.0)
+    angle = np.outer(c, m)
+    cos, sin = np.cos(angle), np.sin(angle)  # e^{i m c}, m < n_cut
+    squares = (cos * weights) @ _lag_sums(psi, n_cut).T
+    prefix = np.concatenate(([0.0], np.cumsum(psi)))
+    n, r = lags[:, None], m[None, :]
+    windows = np.where(r < n, prefix[np.minimum(n_pts - n + 1 + r, n_pts)] - prefix[1 + r], 0.0)
+    # Re(conj(G_n) F) with G_n = sum_{s < n} e^{i s c} and F = sum_{r < n} e^{i r c} windows[n, r]
+    g_re, g_im = np.cumsum(cos, axis=1), np.cumsum(sin, axis=1)
+    cross = 2.0 * mu * (g_re * (cos @ windows.T) + g_im * (sin @ windows.T))
+    return (squares + cross) / (n_pts - lags)
+
+
+@functools.lru_cache(maxsize=16)
+def _frequencies(seed: int, n_c: int) -> np.ndarray:
+    """The 0-1 test's frequencies ``c`` for a seed (drawn once: a generator costs more than the test's sums)."""
+    c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
+    c.flags.writeable = False
+    return c
 
 
 def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
@@ -237,12 +265,10 @@ def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
     phi = np.asarray(x, dtype=float).ravel()
     if phi.size < MIN_01_POINTS or not np.all(np.isfinite(phi)):
         raise ValueError(f"zero_one_test needs >= {MIN_01_POINTS} finite values, got {phi.size}")
-    c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
+    c = _frequencies(seed, n_c)
     n_cut = phi.size // 10
     lags = np.arange(1, n_cut + 1, dtype=float)
-    oscillation = phi.mean() ** 2 * (1.0 - np.cos(np.outer(c, lags))) / (1.0 - np.cos(c))[:, None]
-    d = _mean_square_displacement(phi, c, n_cut) - oscillation
-    return float(np.median(_row_correlation(lags, d)))
+    return float(np.median(_row_correlation(lags, _displacement_less_oscillation(phi, c, n_cut))))
 
 
 def _halves(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
