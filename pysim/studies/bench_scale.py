@@ -24,6 +24,7 @@ MISS; nothing fails on a slow or busy machine.
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -176,17 +177,19 @@ def engine_comparison(workers: int) -> dict:
 def chart_throughput(workers: int, tmp: Path) -> dict:
     """Cells per second per core of a small zero-start chart of the seed's plane, at the seed's run lengths.
 
-    The chart runs twice on one pool: first on new workers (``cold``: the pool's start and each worker's
-    loading of the FMU included, as a one-off chart of this size sees them), then again on the same
-    workers (``warm``: the steady rate, which a large chart runs at). The warm figures are the headline.
+    The chart runs on one pool: first on new workers (``cold``: the pool's start and each worker's
+    loading of the FMU included, as a one-off chart of this size sees them), then :data:`REPEATS` times
+    on the same workers (``warm``: the steady rate, which a large chart runs at; the fastest of them, as
+    for the sweeps). The warm figures are the headline.
     """
     spec = ChartSpec(Axis("Omega", *OMEGA_RANGE, 24), Axis("zeta", *ZETA_RANGE, 10))
-    walls = {}
+    walls = {"warm": math.inf}
     with use_engine(ProcessEngine(workers)):
-        for run in ("cold", "warm"):
+        for run in ("cold", *["warm"] * REPEATS):
             t0 = time.perf_counter()
             result = run_chart(GearSystem(), OrbitSettings(), spec, tmp / f"throughput_{run}.nc", progress=False)
-            walls[run] = time.perf_counter() - t0
+            walls[run] = min(walls.get(run, math.inf), time.perf_counter() - t0)
+            (tmp / f"throughput_{run}.nc").unlink()
     cells = result.cells
     return {"cells": cells, "workers": workers, "wall_s": walls["warm"],
             "cells_per_s_per_core": cells / walls["warm"] / workers, "core_s_per_cell": walls["warm"] * workers / cells,
