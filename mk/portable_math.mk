@@ -10,7 +10,7 @@ PORTM_DIR := build/portable_math
 PORTM_SRC := fmu_build/portable_math
 PORTM_MUSL := $(DEBSRC)/musl
 # the functions portable_math.h maps and what they call (musl file names under src/math/)
-PORTM_FILES := sin cos __sin __cos __rem_pio2 __rem_pio2_large exp exp_data expm1 hypot log log_data \
+PORTM_FILES := sin cos sincos __sin __cos __rem_pio2 __rem_pio2_large exp exp_data expm1 hypot log log_data \
   log2 log2_data sinh __expo2 atan2 atan pow pow_data scalbn x86_64/sqrt \
   __math_oflow __math_uflow __math_xflow __math_divzero __math_invalid
 # musl's own flags for its math (its configure: C99, rounding-mode and excess-precision safe)

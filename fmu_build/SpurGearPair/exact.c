@@ -107,8 +107,22 @@ void exact_setup(ExactSolver *s, const ModelData *m) {
     level_flows_setup(s, m);
 }
 
+/* Sine and cosine of one argument. In the FMU binaries musl's sincos
+ * (portable_math.h): one range reduction for both, and the same bits as its
+ * sin and cos, which share the kernels. A build from the shipped sources
+ * (without that header) calls the platform's sin and cos. */
+static inline void sin_cos(double x, double *sn, double *cs) {
+#ifdef PORTABLE_MATH_H
+    portm_sincos(x, sn, cs);
+#else
+    *sn = sin(x);
+    *cs = cos(x);
+#endif
+}
+
 static Phase phase_at(double theta) {
-    const Phase p = {theta, sin(theta), cos(theta)};
+    Phase p = {theta, 0.0, 0.0};
+    sin_cos(theta, &p.sn, &p.cs);
     return p;
 }
 
@@ -162,8 +176,9 @@ static State advance_state(const LinearPiece *L, const ModelData *m, State y0, S
         p1.x += L->c0 / L->kappa;
         if (L->underdamped) {
             const double d = exp(-zeta * h);
-            const double wh = L->w * h;
-            const double eC = d * cos(wh), eS = d * sin(wh) / L->w;
+            double sn, cs;
+            sin_cos(L->w * h, &sn, &cs);
+            const double eC = d * cs, eS = d * sn / L->w;
             *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
         } else {
             /* Critically or overdamped: decay rates slow = kappa / (zeta + mu)

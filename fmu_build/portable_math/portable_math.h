@@ -15,6 +15,8 @@
 
 double portm_sin(double);
 double portm_cos(double);
+/* musl's sincos: sin and cos of one argument with one range reduction, bit for bit its sin and cos */
+void portm_sincos(double, double *, double *);
 double portm_exp(double);
 double portm_expm1(double);
 double portm_hypot(double, double);
