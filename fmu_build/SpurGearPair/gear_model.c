@@ -127,7 +127,11 @@ void gear_step_jacobian_apply(ModelData *m, double e11, double e12, double e21, 
     const double j00 = e11 * J[0][0] + e12 * J[1][0], j01 = e11 * J[0][1] + e12 * J[1][1];
     const double j10 = e21 * J[0][0] + e22 * J[1][0], j11 = e21 * J[0][1] + e22 * J[1][1];
     J[0][0] = j00, J[0][1] = j01, J[1][0] = j10, J[1][1] = j11;
-    const double big = fmax(fmax(fabs(j00), fabs(j01)), fmax(fabs(j10), fabs(j11)));
+    /* the largest magnitude by comparisons: fmax is a library call on x86-64 */
+    double big = fabs(j00);
+    if (fabs(j01) > big) big = fabs(j01);
+    if (fabs(j10) > big) big = fabs(j10);
+    if (fabs(j11) > big) big = fabs(j11);
     /* rescaling by a power of two is exact */
     if (big > 0x1p+500 || (big < 0x1p-500 && big > 0.0)) {
         int e;
