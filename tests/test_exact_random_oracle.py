@@ -4,10 +4,10 @@
 contact ratio spread around the defaults, any phase, starts in |X| <= 3, |V| <= 2), 8 periods
 each, from pysim.dynamics.reference.integrate_orbit at rtol = atol = 1e-12. Per period the
 Poincare point (X, V) and the period's Xmin, Xmax are compared, relative to 1 + |oracle|. The
-solver's crossing and turning-point searches (Taylor landings, issue 21) must not lose accuracy
+solver's crossing and turning-point searches (issue 21) must not lose accuracy
 anywhere in this range, not only on the orbits the other tests follow.
 
-Measured worst relative error: 2.1e-9 (set 82) both before and after the landings; the
+Measured worst relative error: 2.1e-9 (set 82), before and after issue 21's solver changes; the
 tolerance is about 10x that (tests/test_fmu_accuracy.py's convention).
 """
 

@@ -107,7 +107,7 @@ void exact_setup(ExactSolver *s, const ModelData *m) {
     level_flows_setup(s, m);
 }
 
-/* Sine and cosine of one argument. In the FMU binaries musl's sincos
+/* Sine and cosine of one argument. In the FMU binaries musl's portm_sincos
  * (portable_math.h): one range reduction for both, and the same bits as its
  * sin and cos, which share the kernels. A build from the shipped sources
  * (without that header) calls the platform's sin and cos. */
