@@ -302,12 +302,9 @@ class FmuSession:
         """The value references of :data:`STEP_OUTPUTS` followed by ``names`` (made once per tuple), or None
         when one of ``names`` is an array element (the plain-address read takes scalars only)."""
         if names not in self._read_vrs:
-            try:
-                extra = [self.fmi.scalar_vr(name) for name in names]
-            except ValueError:
-                self._read_vrs[names] = None
-            else:
-                self._read_vrs[names] = (ctypes.c_uint * (self._n_real + len(names)))(*self._real_vrs, *extra)
+            extra = self.fmi.scalar_vrs(names)
+            self._read_vrs[names] = None if extra is None else (
+                (ctypes.c_uint * (self._n_real + len(names)))(*self._real_vrs, *extra))
         return self._read_vrs[names]
 
     def _step_loop(self, n: int, h: float, out: np.ndarray, vrs: ctypes.Array) -> np.ndarray:
@@ -416,9 +413,14 @@ class FmuSession:
 _SESSIONS: dict[str, FmuSession] = {}
 
 
+def _chosen(fmu_path: str | os.PathLike | None) -> str | os.PathLike:
+    """``fmu_path``, else ``$SPURGEAR_FMU``, else :data:`DEFAULT_FMU`, as given."""
+    return fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU
+
+
 def fmu_file(fmu_path: str | os.PathLike | None = None) -> Path:
     """The FMU a session loads: ``fmu_path``, else ``$SPURGEAR_FMU``, else :data:`DEFAULT_FMU`."""
-    return Path(fmu_path or os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+    return Path(_chosen(fmu_path))
 
 
 #: The resolved FMU path of each path as given, per working directory (a chart cell asks for its session
@@ -428,10 +430,10 @@ _RESOLVED: dict[tuple[str, object], str] = {}
 
 def get_session(fmu_path: str | os.PathLike | None = None) -> FmuSession:
     """The per-process FMU session for ``fmu_path`` (created on first use)."""
-    given = (os.getcwd(), os.fspath(fmu_path) if fmu_path else os.environ.get("SPURGEAR_FMU") or DEFAULT_FMU)
+    given = (os.getcwd(), os.fspath(_chosen(fmu_path)))
     key = _RESOLVED.get(given)
     if key is None:
-        key = _RESOLVED[given] = str(fmu_file(fmu_path).resolve())
+        key = _RESOLVED[given] = str(Path(given[1]).resolve())
     if key not in _SESSIONS:
         _SESSIONS[key] = FmuSession(key)
     return _SESSIONS[key]

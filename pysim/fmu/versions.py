@@ -75,7 +75,7 @@ class _Adapter:
             self._array_start[v.valueReference] = start if start.size == size else np.full(size, start[0])
         self._arrays: dict[int, np.ndarray] = {}
         self.forget_arrays()
-        # the value references of each list of names set so far, when all are scalars (else None)
+        # scalar_vrs's answers
         self._scalar_vrs: dict[tuple[str, ...], list[int] | None] = {}
 
     def has(self, name: str) -> bool:
@@ -88,17 +88,20 @@ class _Adapter:
             raise ValueError(f"{name} is an array element in this FMU; the fast path reads scalars only")
         return element.vr
 
+    def scalar_vrs(self, names: tuple[str, ...]) -> list[int] | None:
+        """Value references of ``names`` when every one is a scalar, else None (made once per tuple:
+        every run's start sets the same list, and a short run's steps read the same one)."""
+        if names not in self._scalar_vrs:
+            elements = [self.elements[name] for name in names]
+            self._scalar_vrs[names] = [e.vr for e in elements] if all(e.index < 0 for e in elements) else None
+        return self._scalar_vrs[names]
+
     def forget_arrays(self) -> None:
         """After a reset: the arrays hold their start values again."""
         self._arrays = {vr: start.copy() for vr, start in self._array_start.items()}
 
     def _set(self, names: list[str], values: list, setter: Callable) -> None:
-        key = tuple(names)
-        scalar_vrs = self._scalar_vrs.get(key)
-        if scalar_vrs is None and key not in self._scalar_vrs:
-            elements = [self.elements[name] for name in names]
-            scalar_vrs = self._scalar_vrs[key] = (
-                [e.vr for e in elements] if all(e.index < 0 for e in elements) else None)
+        scalar_vrs = self.scalar_vrs(tuple(names))
         if scalar_vrs is not None:  # the frequent case (every run's start): no array to merge
             setter(scalar_vrs, list(values))
             return
