@@ -12,13 +12,16 @@ import shutil
 import subprocess
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Model, FMU2Slave
 
-from conftest import MODEL_IDENTIFIER, SOLVER_CVODE, GearSlave
+from conftest import MODEL_IDENTIFIER, SOLVER_CVODE, GearSlave, LogCapture
+from test_drivetrain_fmus import Slave
 
 SO = f"binaries/linux64/{MODEL_IDENTIFIER}.so"
 COMPILERS = {"gcc defaults": [], "strict C11": ["-std=c11", "-pedantic", "-Wall", "-Wextra", "-Werror"]}
@@ -31,6 +34,17 @@ def unpacked_without_binary(fmu_path, tmp_path_factory) -> Path:
         zf.extractall(root)
     shutil.rmtree(root / "binaries")
     return root
+
+
+def _unpacked_build(model: str, tmp_path: Path) -> tuple[Path, Path]:
+    """``build/<model>.fmu`` (a missing one fails the test) and its contents unpacked under ``tmp_path``."""
+    path = Path(__file__).resolve().parents[1] / "build" / f"{model}.fmu"
+    if not path.is_file():
+        pytest.fail(f"{path} does not exist: build it with `make fmu`", pytrace=False)
+    root = tmp_path / model
+    with zipfile.ZipFile(path) as zf:
+        zf.extractall(root)
+    return path, root
 
 
 def _copy_tree(src: Path, dst: Path) -> Path:
@@ -119,21 +133,13 @@ FMUS_WITH_SOLVER = ("SpurGearPair", "SpurGearTorsional")
 @pytest.mark.parametrize("model", FMUS_WITH_SOLVER)
 def test_an_exact_only_build_refuses_solver_1_at_the_set_in_every_model(model, tmp_path):
     """Under an importer that ignores a failing doStep (Ecos) a refusal only at the first step froze silently."""
-    path = Path(__file__).resolve().parents[1] / "build" / f"{model}.fmu"
-    if not path.is_file():
-        pytest.fail(f"{path} does not exist: build it with `make fmu`", pytrace=False)
-    root = tmp_path / model
-    with zipfile.ZipFile(path) as zf:
-        zf.extractall(root)
+    _, root = _unpacked_build(model, tmp_path)
     so = root / "binaries" / "linux64" / f"{model}.so"
     so.unlink()
     sources = sorted(str(p) for p in (root / "sources").glob("*.c"))
     done = subprocess.run(["gcc", "-std=c11", "-shared", "-fPIC", *sources, "-lm", "-o", str(so)],
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
-    from fmpy.fmi2 import FMU2Slave
-    from conftest import LogCapture
-
     md = read_model_description(str(root / "modelDescription.xml"))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     for kind in ("CS", "ME"):
@@ -141,7 +147,6 @@ def test_an_exact_only_build_refuses_solver_1_at_the_set_in_every_model(model, t
         if kind == "CS":
             fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(root), modelIdentifier=model, instanceName="exact-only")
         else:
-            from fmpy.fmi2 import FMU2Model
             fmu = FMU2Model(guid=md.guid, unzipDirectory=str(root), modelIdentifier=model, instanceName="exact-only")
         fmu.instantiate(callbacks=log.callbacks, loggingOn=False)
         fmu.setupExperiment(startTime=0.0)
@@ -172,16 +177,7 @@ def test_a_drivetrain_fmu_built_from_its_listed_sources_links_and_runs(model, tm
     fmu_build/shared/lti.c, so their listed sources did not link (lti_step undefined).  The oracle: the
     shipped binary (built by `make fmu` with musl's math) over three default steps, to 1e-12 (the build from
     sources uses the platform's libm)."""
-    from test_drivetrain_fmus import Slave
-
-    path = Path(__file__).resolve().parents[1] / "build" / f"{model}.fmu"
-    if not path.is_file():
-        pytest.fail(f"{path} does not exist: build it with `make fmu`", pytrace=False)
-    root = tmp_path / model
-    with zipfile.ZipFile(path) as zf:
-        zf.extractall(root)
-    from xml.etree import ElementTree
-
+    path, root = _unpacked_build(model, tmp_path)
     xml = ElementTree.parse(root / "modelDescription.xml").getroot()
     names = {kind: [f.get("name") for f in xml.findall(f"{kind}/SourceFiles/File")]
              for kind in ("ModelExchange", "CoSimulation")}
