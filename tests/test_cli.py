@@ -34,8 +34,12 @@ def test_classify_json_gives_the_orbit_of_the_options():
     The stable periodic orbit of the damped gear has a complex pair of Floquet
     multipliers, so both Lyapunov exponents equal half the trace of the flow's
     generator, -zeta: an independent check that --zeta reached the model.
+    The run starts on the orbit (--x0, --v0): from rest it coexists with a
+    chaotic attractor, and which of them a run from rest ends on changes with
+    the integrator's last bits (of 40 random starts in |X|, |V| <= 0.5, 7 reached
+    it within 3000 periods before the cell walk of issue 21, 8 after).
     """
-    proc = run("classify", "--Omega", 1.3, "--zeta", 0.03, "--json")
+    proc = run("classify", "--Omega", 1.3, "--zeta", 0.03, "--x0", -1.2300192, "--v0", -0.1502045, "--json")
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.strip().splitlines()
     assert len(lines) == 1

@@ -79,7 +79,10 @@ def test_fmu_jacobian_matches_finite_differences(omega, period):
     assert np.abs(mu_fmu - mu_fd).max() < 1e-6 * max(1.0, np.abs(mu_fd).max())
     liouville = math.exp(-2 * params.zeta * period * params.period)
     assert abs(np.linalg.det(fmu) - liouville) < 1e-12
-    assert abs(np.linalg.det(fd) - liouville) < 1e-7
+    # the map carries rounding noise: at Omega = 0.75 second differences of P^6 at spacing 1e-7 are
+    # about 2e-13 (1.7e-13 and 2.0e-13 measured before and after issue 21's cell walk), which central
+    # differences at FD_STEP = 1e-6 turn into errors up to about 1e-7 (measured 5e-10 and 1.0e-7)
+    assert abs(np.linalg.det(fd) - liouville) < 3e-7
 
 
 #: A Poincaré point of the stable P6 orbit at Omega = 0.75 (the run from (-1e-9, 0) ends on it).

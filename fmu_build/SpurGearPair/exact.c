@@ -6,7 +6,17 @@
  * with kappa = k (0 when separated), c0 = Fm + kappa r, A = Fah Omega^2.
  * Its solution from a point y0 over a local time h is
  *     y(h) = E(h) (y0 - yp(0)) + yp(h),   E(h) = exp(M h),
- * for a particular solution yp. Boundaries X = +-1 and turning points V = 0
+ * for a particular solution yp.
+ *
+ * Each piece (one region, one stiffness level) is first given to the cell
+ * walk (below, "the cell walk"): the closed form from the piece's start,
+ * decided cell by cell from the values at the cells' ends, with crossings and
+ * turning points landed on a Taylor polynomial after one evaluation near them.
+ * What it cannot decide (motion that starts at or comes within 1e-7 of a
+ * boundary, cells that halving does not resolve) it leaves, from its last
+ * proved point, to the certified sub-steps described next.
+ *
+ * Certified sub-steps: boundaries X = +-1 and turning points V = 0
  * are approached by "safe steps": a step over which a lower bound of
  * g = sign (X - level) (or of sign V) provably stays positive, so no pair of
  * crossings can hide inside a step. Two lower bounds are used, and the longer
@@ -78,6 +88,11 @@ static const double TOL_TURN_FOUND = 1e-11;
 static const double GRAZE_REARM = 1e-9;
 
 static void level_flows_setup(ExactSolver *s, const ModelData *m);
+static void cells_setup(ExactSolver *s, const ModelData *m);
+
+/* A cell of the cell walk (below) spans this many radians of the piece's fastest rate: V's
+ * interpolation error over it is then about 1.45^6 / 46080 = 2e-4 of V's bound. */
+static const double CELL_SPAN = 1.45;
 
 void exact_setup(ExactSolver *s, const ModelData *m) {
     const double W = m->Omega, A = m->Fah * W * W, zeta = m->zeta;
@@ -104,6 +119,7 @@ void exact_setup(ExactSolver *s, const ModelData *m) {
             L->mu = L->underdamped ? 0.0 : sqrt(mu2);
         }
     }
+    cells_setup(s, m);
     level_flows_setup(s, m);
 }
 
@@ -154,12 +170,10 @@ static State particular_start(const LinearPiece *L, double W, const Phase *ph) {
     return y;
 }
 
-/* State after local time h from y0 (p0 = particular at the start); 'end' is
- * the phase at the end, which the caller keeps for the next step. */
-static State advance_state(const LinearPiece *L, const ModelData *m, State y0, State p0, const Phase *end,
-                           double h, Mat2 *E) {
-    const double zeta = m->zeta;
-    State p1 = periodic_particular(L, m->Omega, end, h);
+/* The flow of a piece over local time h: the homogeneous flow E = exp(M h) and the
+ * constant force's part (cx, cv) of the particular solution at h (in free flight its
+ * response from rest, in contact the static deflection c0 / kappa). */
+static void piece_flow(const LinearPiece *L, double zeta, double h, Mat2 *E, double *cx, double *cv) {
     if (L->kappa == 0.0) {
         /* free flight, X'' + 2 zeta X' = c0 + ...: one expm1 gives the flow
          * and the constant force's response, phi1 = expm1(z)/z and
@@ -169,44 +183,78 @@ static State advance_state(const LinearPiece *L, const ModelData *m, State y0, S
         const double f2 = fabs(z) < 1e-2
                               ? 0.5 + z * (1.0 / 6 + z * (1.0 / 24 + z * (1.0 / 120 + z * (1.0 / 720 + z / 5040))))
                               : (em - z) / (z * z);
-        p1.x += L->c0 * h * h * f2;
-        p1.v += L->c0 * h * f1;
+        *cx = L->c0 * h * h * f2;
+        *cv = L->c0 * h * f1;
         *E = (Mat2){1.0, h * f1, 0.0, 1.0 + em};
-    } else {
-        p1.x += L->c0 / L->kappa;
-        if (L->underdamped) {
-            const double d = exp(-zeta * h);
-            double sn, cs;
-            sin_cos(L->w * h, &sn, &cs);
-            const double eC = d * cs, eS = d * sn / L->w;
-            *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
-        } else {
-            /* Critically or overdamped: decay rates slow = kappa / (zeta + mu)
-             * (written so, not zeta - mu, to avoid cancellation) and fast =
-             * zeta + mu, e1 = exp(-slow h), e2 = exp(-fast h). Only decaying
-             * exponentials appear, so no zeta can overflow, and
-             *   E = [(fast e1 - slow e2) / d, eS; -kappa eS, (fast e2 - slow e1) / d]
-             * with d = 2 mu and eS = (e1 - e2) / d; near critical damping
-             * (d h small) eS = e2 h expm1(d h) / (d h) and the diagonal is
-             * e1 + slow eS, e1 - fast eS, free of the division by d. */
-            const double fast = zeta + L->mu, slow = L->kappa / fast, d = 2.0 * L->mu, z = d * h;
-            const double e1 = exp(-slow * h), e2 = exp(-fast * h);
-            double eS, e11, e22;
-            if (z < 1.0) {
-                eS = e2 * h * (z == 0.0 ? 1.0 : expm1(z) / z);
-                e11 = e1 + slow * eS;
-                e22 = e1 - fast * eS;
-            } else {
-                eS = (e1 - e2) / d;
-                e11 = (fast * e1 - slow * e2) / d;
-                e22 = (fast * e2 - slow * e1) / d;
-            }
-            *E = (Mat2){e11, eS, -L->kappa * eS, e22};
-        }
+        return;
     }
+    *cx = L->c0 / L->kappa;
+    *cv = 0.0;
+    if (L->underdamped) {
+        const double d = exp(-zeta * h);
+        double sn, cs;
+        sin_cos(L->w * h, &sn, &cs);
+        const double eC = d * cs, eS = d * sn / L->w;
+        *E = (Mat2){eC + zeta * eS, eS, -L->kappa * eS, eC - zeta * eS};
+    } else {
+        /* Critically or overdamped: decay rates slow = kappa / (zeta + mu)
+         * (written so, not zeta - mu, to avoid cancellation) and fast =
+         * zeta + mu, e1 = exp(-slow h), e2 = exp(-fast h). Only decaying
+         * exponentials appear, so no zeta can overflow, and
+         *   E = [(fast e1 - slow e2) / d, eS; -kappa eS, (fast e2 - slow e1) / d]
+         * with d = 2 mu and eS = (e1 - e2) / d; near critical damping
+         * (d h small) eS = e2 h expm1(d h) / (d h) and the diagonal is
+         * e1 + slow eS, e1 - fast eS, free of the division by d. */
+        const double fast = zeta + L->mu, slow = L->kappa / fast, d = 2.0 * L->mu, z = d * h;
+        const double e1 = exp(-slow * h), e2 = exp(-fast * h);
+        double eS, e11, e22;
+        if (z < 1.0) {
+            eS = e2 * h * (z == 0.0 ? 1.0 : expm1(z) / z);
+            e11 = e1 + slow * eS;
+            e22 = e1 - fast * eS;
+        } else {
+            eS = (e1 - e2) / d;
+            e11 = (fast * e1 - slow * e2) / d;
+            e22 = (fast * e2 - slow * e1) / d;
+        }
+        *E = (Mat2){e11, eS, -L->kappa * eS, e22};
+    }
+}
+
+/* y(h) = E (y0 - p0) + p1 for a flow E and particular solutions p0, p1 at the start and the end. */
+static inline State flow_apply(const Mat2 *E, State y0, State p0, State p1) {
     const double hx = y0.x - p0.x, hv = y0.v - p0.v;
     const State y = {E->e11 * hx + E->e12 * hv + p1.x, E->e21 * hx + E->e22 * hv + p1.v};
     return y;
+}
+
+/* State after local time h from y0 (p0 = particular at the start); 'end' is
+ * the phase at the end, which the caller keeps for the next step. */
+static State advance_state(const LinearPiece *L, const ModelData *m, State y0, State p0, const Phase *end,
+                           double h, Mat2 *E) {
+    State p1 = periodic_particular(L, m->Omega, end, h);
+    double cx, cv;
+    piece_flow(L, m->zeta, h, E, &cx, &cv);
+    p1.x += cx;
+    p1.v += cv;
+    return flow_apply(E, y0, p0, p1);
+}
+
+/* Each piece's standard cell (exact.h, LinearPiece): its length spans CELL_SPAN of the
+ * fastest rate of the piece's solutions, the forcing and the flow's eigenvalues (modulus
+ * sqrt(kappa) when underdamped, zeta + mu otherwise). */
+static void cells_setup(ExactSolver *s, const ModelData *m) {
+    const double W = m->Omega;
+    for (int p = 0; p < m->schedule.n; p++)
+        for (int r = 0; r < 3; r++) {
+            LinearPiece *L = &s->piece[p][r];
+            const double flow_rate = L->underdamped ? sqrt(L->kappa) : m->zeta + L->mu;
+            L->cell = CELL_SPAN / (W > flow_rate ? W : flow_rate);
+            Mat2 E;
+            piece_flow(L, m->zeta, L->cell, &E, &L->cell_cx, &L->cell_cv);
+            L->cell_e11 = E.e11, L->cell_e12 = E.e12, L->cell_e21 = E.e21, L->cell_e22 = E.e22;
+            sin_cos(W * L->cell, &L->cell_sin, &L->cell_cos);
+        }
 }
 
 /* The whole-level flows (exact.h, LevelFlow): E and the particular solution
@@ -276,12 +324,13 @@ static State apply_generator(const LinearPiece *L, double zeta, State y) {
     return r;
 }
 
-/* Bounds b[n] on |d^n X / dt^n|, n = 2, 3, 4, over [0, H] from the current
+/* Bounds b[n] on |d^n X / dt^n|, n = n_min .. n_max (n_min >= 2), over [0, H] from the current
  * point; yh0 is the homogeneous part (state minus particular). Each
  * derivative of the homogeneous part is itself a homogeneous solution, whose
  * magnitude is at most |x0| + |zeta x0 + v0| min(t, 1/w) (underdamped) or
  * min(t, 1/(2 mu)) (overdamped). */
-static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double b[5]) {
+static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh0, double H, double *b, int n_min,
+                              int n_max) {
     const double zeta = m->zeta, W = m->Omega;
     double smax = H;
     if (L->underdamped && 1.0 / L->w < smax) smax = 1.0 / L->w;
@@ -298,9 +347,13 @@ static void derivative_bounds(const LinearPiece *L, const ModelData *m, State yh
     if (terminal) yh0.v -= L->c0 / (2.0 * zeta);
     State z = apply_generator(L, zeta, yh0);
     double Wn = W, decay = 1.0; /* W^n, (2 zeta)^(n-2) */
-    for (int n = 2; n <= 4; n++) {
+    for (int n = 2; n <= n_max; n++) {
         z = apply_generator(L, zeta, z);
         Wn *= W;
+        if (n < n_min) {
+            decay *= 2.0 * zeta;
+            continue;
+        }
         double hn = fabs(z.x) + smax * fabs(zeta * z.x + z.v);
         if (L->resonance == 0.0)
             hn += Wn * L->amp;
@@ -397,7 +450,7 @@ static void point_at(Walk *w, double o, double o_stop, Point *p) {
     p->p0 = particular_start(p->L, w->W, p->ph);
     p->acc = p->L->c0 + w->A * p->ph->sn - p->L->kappa * w->y.x - 2.0 * w->zeta * w->y.v;
     p->nb = mesh_region_boundaries(m->contact, 1.0, p->bd);
-    derivative_bounds(p->L, m, (State){w->y.x - p->p0.x, w->y.v - p->p0.v}, p->H, p->bnd);
+    derivative_bounds(p->L, m, (State){w->y.x - p->p0.x, w->y.v - p->p0.v}, p->H, p->bnd, 2, 4);
 }
 
 void exact_piece_range(const ExactSolver *s, const ModelData *m, int level, int region, double offset, double x0,
@@ -408,7 +461,7 @@ void exact_piece_range(const ExactSolver *s, const ModelData *m, int level, int 
     const State p0 = particular_start(L, W, &ph);
     const double acc = L->c0 + A * ph.sn - L->kappa * x0 - 2.0 * m->zeta * v0;
     double bnd[5];
-    derivative_bounds(L, m, (State){x0 - p0.x, v0 - p0.v}, h, bnd);
+    derivative_bounds(L, m, (State){x0 - p0.x, v0 - p0.v}, h, bnd, 2, 4);
     exact_range_bound(L, m->zeta, W, x0, v0, p0.x, p0.v, acc, bnd[2], bnd[3], h, range);
 }
 
@@ -737,6 +790,360 @@ static int beyond_boundary(const Point *p, State yn) {
     return 0;
 }
 
+/* ------------------------------------------------------------------ the cell walk
+ *
+ * The fast path through a piece (one contact region, one stiffness level): the
+ * piece's closed form from its start, evaluated at the ends of cells that tile
+ * it. A cell is decided from the values at its two ends alone. The quintic
+ * Hermite interpolant of f from f, f', f'' at both ends differs from f by at
+ * most max |f^(6)| h^6 / 46080 over a cell of length h, and a polynomial lies
+ * between the least and the largest of its Bernstein coefficients, so
+ * coefficients all beyond that error on one side prove the sign of f over the
+ * whole cell (cell_sign). With f = V that proves X monotone (each boundary
+ * crossed at most once, which the sign at the cell's end tells); with f = acc
+ * it proves V monotone (at most one turning point, which the signs of V at the
+ * ends tell). A cell proved neither way is halved. Roots (crossings, turning
+ * points) are guessed on the interpolant, evaluated once in closed form there
+ * and finished on the Taylor polynomial at that point (cell_land), whose
+ * remainder is below the state's rounding over the short distance left.
+ *
+ * What the cell walk does not decide it leaves to the certified sub-steps
+ * above, from its last proved point: motion that starts at a boundary or
+ * comes within CELL_NEAR of one (grazing, sticking), cells that halving does
+ * not resolve, and landings that do not converge. */
+
+/* A turning point or start within this distance of a boundary goes to the certified sub-steps. */
+static const double CELL_NEAR = 1e-7;
+/* Cells are halved down to 2^-CELL_HALVINGS of the standard cell; a cell that needs a shorter one
+ * sends the rest of the piece to the certified sub-steps (a bound from the piece's start can stay
+ * far above a motion that decays, as under heavy damping). */
+enum { CELL_HALVINGS = 6 };
+
+/* The closed form at local time t of the piece: state, its derivatives, flow from the piece's start, phase. */
+typedef struct {
+    double t;
+    State y;
+    double acc, jerk, snap, crackle; /* X'' .. X^(5) */
+    Mat2 E;
+    Phase ph;
+} Node;
+
+/* A piece the cell walk traverses: its system, start, particular solution there and the bounds
+ * b[n] >= |X^(n)|, n = 1 .. 8, over all of it. */
+typedef struct {
+    const LinearPiece *L;
+    const LevelFlow *F; /* the whole level's precomputed flow when the piece is one, else NULL */
+    double o, H;
+    State y0, p0;
+    MeshBoundary bd[2];
+    int nb;
+    double b[9];
+} CellPiece;
+
+static void node_derivatives(const Walk *w, const LinearPiece *L, Node *n) {
+    const double z2 = 2.0 * w->zeta, W = w->W, AW2 = w->A * W * W;
+    n->acc = L->c0 + w->A * n->ph.sn - L->kappa * n->y.x - z2 * n->y.v;
+    n->jerk = w->A * W * n->ph.cs - L->kappa * n->y.v - z2 * n->acc;
+    n->snap = -AW2 * n->ph.sn - L->kappa * n->acc - z2 * n->jerk;
+    n->crackle = NAN; /* node_crackle, where a landing needs it */
+}
+
+/* X^(5) at a node, for the Taylor polynomial of a landing. */
+static void node_crackle(const Walk *w, const LinearPiece *L, Node *n) {
+    n->crackle = -w->A * w->W * w->W * w->W * n->ph.cs - L->kappa * n->jerk - 2.0 * w->zeta * n->snap;
+}
+
+/* The node at the end of a piece that is a whole level, by the level's precomputed flow. */
+static void node_level_end(const Walk *w, const CellPiece *c, Node *n) {
+    const LevelFlow *F = c->F;
+    n->t = c->H;
+    n->E = (Mat2){F->e11, F->e12, F->e21, F->e22};
+    n->ph = (Phase){F->theta_end, F->sn_end, F->cs_end};
+    const double hx = c->y0.x - F->p0x, hv = c->y0.v - F->p0v;
+    n->y = (State){F->e11 * hx + F->e12 * hv + F->p1x, F->e21 * hx + F->e22 * hv + F->p1v};
+    node_derivatives(w, c->L, n);
+}
+
+/* The node at local time ref->t + d from the node ref by the flow over d and the phase rotated by
+ * Omega d (ref->E composed with the flow): the two pairs of sine and cosine have arguments of at
+ * most about a cell's span, for which musl needs no costly argument reduction. 'flow' gives the
+ * flow over d when it is precomputed (a standard cell, d = L->cell), else NULL. */
+static void node_from(const Walk *w, const CellPiece *c, const Node *ref, double d, Node *n) {
+    const LinearPiece *L = c->L;
+    Mat2 F;
+    double cx, cv, rs, rc;
+    if (d == L->cell) {
+        F = (Mat2){L->cell_e11, L->cell_e12, L->cell_e21, L->cell_e22};
+        cx = L->cell_cx, cv = L->cell_cv, rs = L->cell_sin, rc = L->cell_cos;
+    } else {
+        piece_flow(L, w->zeta, d, &F, &cx, &cv);
+        sin_cos(w->W * d, &rs, &rc);
+    }
+    n->t = ref->t + d;
+    n->ph.theta = w->W * (c->o + n->t) + w->m->phi_reduced;
+    n->ph.sn = ref->ph.sn * rc + ref->ph.cs * rs;
+    n->ph.cs = ref->ph.cs * rc - ref->ph.sn * rs;
+    State p1 = periodic_particular(L, w->W, &n->ph, d);
+    p1.x += cx;
+    p1.v += cv;
+    n->y = flow_apply(&F, ref->y, particular_start(L, w->W, &ref->ph), p1);
+    const Mat2 *E = &ref->E;
+    n->E = (Mat2){F.e11 * E->e11 + F.e12 * E->e21, F.e11 * E->e12 + F.e12 * E->e22,
+                  F.e21 * E->e11 + F.e22 * E->e21, F.e21 * E->e12 + F.e22 * E->e22};
+    node_derivatives(w, L, n);
+}
+
+/* The sign of f over a cell of length h (+1, -1, or 0 when not proved) from f, f', f'' at both
+ * ends and B >= |f^(6)| over it; 'scale' sizes the rounding in the end values. */
+static int cell_sign(double f0, double d0, double dd0, double f1, double d1, double dd1, double h, double B) {
+    const double a = 0.2 * h, q = 0.05 * h * h;
+    const double c[6] = {f0, f0 + a * d0, f0 + 2.0 * a * d0 + q * dd0, f1 - 2.0 * a * d1 + q * dd1, f1 - a * d1, f1};
+    const double h3 = h * h * h;
+    const double err = B * (h3 * h3) * (1.0 / 46080.0) * (1.0 + 1e-10) +
+                       1e-13 * (fabs(f0) + fabs(f1) + a * (fabs(d0) + fabs(d1)) + q * (fabs(dd0) + fabs(dd1))) + 1e-300;
+    double lo = c[0], hi = c[0];
+    for (int i = 1; i < 6; i++) {
+        if (c[i] < lo) lo = c[i];
+        if (c[i] > hi) hi = c[i];
+    }
+    return lo > err ? 1 : hi < -err ? -1 : 0;
+}
+
+/* f, f', f'', f''', f'''' of g = sign (X - level) (kind 0) or of g = sign V (kind 1) at a node. */
+static void node_g(const Node *n, int kind, double sign, double level, double g[5]) {
+    if (kind == 0) {
+        g[0] = sign * (n->y.x - level), g[1] = sign * n->y.v, g[2] = sign * n->acc, g[3] = sign * n->jerk;
+        g[4] = sign * n->snap;
+    } else {
+        g[0] = sign * n->y.v, g[1] = sign * n->acc, g[2] = sign * n->jerk, g[3] = sign * n->snap;
+        g[4] = sign * n->crackle;
+    }
+}
+
+/* Root in (0, 1) of the quintic Hermite interpolant of g over a cell of length h (g(0) > 0 > g(1)),
+ * by Newton on it from the secant, safeguarded by its bracket: the guess for cell_land, needed only
+ * to the interpolant's own accuracy. */
+static double hermite_root(const double ga[5], const double gb[5], double h) {
+    const double a = 0.2 * h, q = 0.05 * h * h;
+    const double c0 = ga[0], c1 = ga[0] + a * ga[1], c2 = ga[0] + 2.0 * a * ga[1] + q * ga[2];
+    const double c3 = gb[0] - 2.0 * a * gb[1] + q * gb[2], c4 = gb[0] - a * gb[1], c5 = gb[0];
+    /* power basis: p(s) = sum k_i s^i */
+    const double k1 = 5.0 * (c1 - c0), k2 = 10.0 * (c2 - 2.0 * c1 + c0), k3 = 10.0 * (c3 - 3.0 * c2 + 3.0 * c1 - c0);
+    const double k4 = 5.0 * (c4 - 4.0 * c3 + 6.0 * c2 - 4.0 * c1 + c0);
+    const double k5 = c5 - 5.0 * c4 + 10.0 * c3 - 10.0 * c2 + 5.0 * c1 - c0;
+    double lo = 0.0, hi = 1.0, s = c0 / (c0 - c5);
+    for (int i = 0; i < 4; i++) {
+        const double p = c0 + s * (k1 + s * (k2 + s * (k3 + s * (k4 + s * k5))));
+        const double dp = k1 + s * (2.0 * k2 + s * (3.0 * k3 + s * (4.0 * k4 + s * 5.0 * k5)));
+        if (p > 0.0)
+            lo = s;
+        else
+            hi = s;
+        double next = dp < 0.0 ? s - p / dp : 0.5 * (lo + hi);
+        if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+        const double step = next - s;
+        s = next;
+        if (fabs(step) < 1e-4) break;
+    }
+    return s;
+}
+
+/* The node at t + d from the node n by its Taylor polynomial: X to degree 5, V to 4, the phase and
+ * the flow to degree 5 in d (remainders below the state's rounding for |d| <= the caller's limit). */
+static Node node_shift(const Walk *w, const CellPiece *c, const Node *n, double d) {
+    Node r = *n;
+    const double d2 = 0.5 * d * d, d3 = d2 * d * (1.0 / 3.0), d4 = 0.25 * d3 * d, d5 = d4 * d * 0.2;
+    r.t = n->t + d;
+    r.y.x = n->y.x + d * n->y.v + d2 * n->acc + d3 * n->jerk + d4 * n->snap + d5 * n->crackle;
+    r.y.v = n->y.v + d * n->acc + d2 * n->jerk + d3 * n->snap + d4 * n->crackle;
+    /* E(t + d) = exp(M d) E(t), M = [0 1; -kappa -2 zeta] */
+    const double k = c->L->kappa, z2 = 2.0 * w->zeta;
+    double P[4] = {1.0, 0.0, 0.0, 1.0}, S[4] = {1.0, 0.0, 0.0, 1.0};
+    const double coef[5] = {d, d2, d3, d4, d5};
+    /* the terms up to the first below 2^-60 of the identity's (|M|_inf <= 1 + kappa + 2 zeta) */
+    const double reach = fabs(d) * (1.0 + k + z2);
+    double term = 1.0;
+    for (int i = 0; i < 5 && term > 0x1p-60; i++) { /* P <- M P, S += P d^i / i! */
+        term *= reach / (i + 1);
+        const double p0 = P[2], p1 = P[3], p2 = -k * P[0] - z2 * P[2], p3 = -k * P[1] - z2 * P[3];
+        P[0] = p0, P[1] = p1, P[2] = p2, P[3] = p3;
+        S[0] += coef[i] * P[0], S[1] += coef[i] * P[1], S[2] += coef[i] * P[2], S[3] += coef[i] * P[3];
+    }
+    const Mat2 *E = &n->E;
+    r.E = (Mat2){S[0] * E->e11 + S[1] * E->e21, S[0] * E->e12 + S[1] * E->e22, S[2] * E->e11 + S[3] * E->e21,
+                 S[2] * E->e12 + S[3] * E->e22};
+    const double u = w->W * d, u2 = u * u;
+    const double cu = 1.0 - 0.5 * u2 * (1.0 - u2 * (1.0 / 12.0) * (1.0 - u2 * (1.0 / 30.0)));
+    const double su = u * (1.0 - u2 * (1.0 / 6.0) * (1.0 - u2 * 0.05 * (1.0 - u2 * (1.0 / 42.0))));
+    r.ph.theta = w->W * (c->o + r.t) + w->m->phi_reduced;
+    r.ph.sn = n->ph.sn * cu + n->ph.cs * su;
+    r.ph.cs = n->ph.cs * cu - n->ph.sn * su;
+    node_derivatives(w, c->L, &r);
+    return r;
+}
+
+/* The root of g (node_g: kind, sign, level) in the cell [na, nb], where g is monotone with
+ * g(na) > 0 > g(nb): a guess on the interpolant, a closed-form evaluation there, and Newton on the
+ * Taylor polynomial of g at that evaluation, landed by node_shift once the distance left makes the
+ * polynomial's remainder negligible (b[6] |d|^5 / 120 below 1e-17); else the next evaluation is at
+ * the polynomial's root. Returns 1 with the root's node in *out, 0 when no landing converged. */
+static int cell_land(const Walk *w, const CellPiece *c, const Node *na, const Node *nb, int kind, double sign,
+                     double level, Node *out) {
+    double ga[5], gb[5];
+    node_g(na, kind, sign, level, ga);
+    node_g(nb, kind, sign, level, gb);
+    double lo = na->t, hi = nb->t;
+    double t = lo + (hi - lo) * hermite_root(ga, gb, hi - lo);
+    for (int attempt = 0; attempt < 4; attempt++) {
+        if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
+        if (!(t > lo && t < hi)) return 0;
+        Node n;
+        node_from(w, c, na, t - na->t, &n);
+        node_crackle(w, c->L, &n);
+        double g[5];
+        node_g(&n, kind, sign, level, g);
+        if (g[0] > 0.0)
+            lo = t;
+        else
+            hi = t;
+        /* Newton on q(d) = g0 + g1 d + g2 d^2 / 2 + g3 d^3 / 6 + g4 d^4 / 24 from d = 0 */
+        const double q2 = 0.5 * g[2], q3 = g[3] * (1.0 / 6.0), q4 = g[4] * (1.0 / 24.0);
+        double d = 0.0;
+        int converged = 0;
+        for (int i = 0; i < 6; i++) {
+            const double q = g[0] + d * (g[1] + d * (q2 + d * (q3 + d * q4)));
+            const double dq = g[1] + d * (2.0 * q2 + d * (3.0 * q3 + d * 4.0 * q4));
+            if (!(dq < 0.0)) break;
+            const double step = q / dq;
+            d -= step;
+            if (fabs(step) <= 1e-15 * (fabs(t) + 1.0)) {
+                converged = 1;
+                break;
+            }
+        }
+        /* the landing's remainders: X's and V's below 1e-17 by the bound on X^(6), the flow's and
+         * the phase's (degree 5 and 6 in d) far below it for |d| (|M| + Omega) <= 2e-3 */
+        const double ad = fabs(d), reach = ad * (1.0 + c->L->kappa + 2.0 * w->zeta + w->W);
+        if (converged && c->b[6] * (ad * ad) * (ad * ad) * ad <= 1.2e-15 && reach <= 2e-3 && t + d >= lo &&
+            t + d <= hi) {
+            *out = node_shift(w, c, &n, d);
+            return 1;
+        }
+        t = t + d;
+    }
+    return 0;
+}
+
+/* Rearms the grazing count of each boundary the node lies clear of (as search_crossing does). */
+static void cell_arm(Walk *w, const CellPiece *c, const Node *n) {
+    for (int j = 0; j < c->nb; j++)
+        if (c->bd[j].sign * (n->y.x - c->bd[j].level) > GRAZE_REARM) *armed_flag(w, &c->bd[j]) = 1;
+}
+
+/* The walk's point moved to node n of the piece (flow, tangent, Jacobian, extremes, phase). */
+static double cell_commit(Walk *w, const CellPiece *c, const Node *n) {
+    w->cache = n->ph;
+    finish_step(w, n->y, &n->E);
+    return c->o + n->t;
+}
+
+/* Over [n1, n2] of a cell X is monotone in direction dir (+1 up, -1 down): the boundary it crosses
+ * there, located into *at (returns its index), -1 when none, -2 when it starts within CELL_NEAR of
+ * the boundary it moves towards (left to the certified sub-steps). */
+static int cell_crossing(const Walk *w, const CellPiece *c, const Node *n1, const Node *n2, double dir, Node *at) {
+    for (int j = 0; j < c->nb; j++) {
+        const MeshBoundary *b = &c->bd[j];
+        if (b->sign * dir > 0.0) continue; /* moving away from it */
+        const double g1 = b->sign * (n1->y.x - b->level), g2 = b->sign * (n2->y.x - b->level);
+        if (g1 <= CELL_NEAR) return -2;
+        if (g2 >= 0.0) continue;
+        return cell_land(w, c, n1, n2, 0, b->sign, b->level, at) ? j : -2;
+    }
+    return -1;
+}
+
+/* The cell walk from the walk's point at offset o to at most o_stop (F: the whole level's flow when
+ * the piece is one). Returns the offset reached: o_stop, or a located crossing with the region
+ * beyond entered; or, with *declined = 1, the last proved point before what it leaves to the
+ * certified sub-steps (possibly o itself, nothing done). */
+static double cell_walk(Walk *w, double o, double o_stop, const LevelFlow *F, int *declined) {
+    ModelData *m = w->m;
+    CellPiece c = {.L = &w->s->piece[m->level][m->contact + 1], .F = F, .o = o, .H = o_stop - o, .y0 = w->y};
+    const Phase *ph0 = phase_cached(&w->cache, w->W * o + m->phi_reduced);
+    c.p0 = particular_start(c.L, w->W, ph0);
+    c.nb = mesh_region_boundaries(m->contact, 1.0, c.bd);
+    derivative_bounds(c.L, m, (State){c.y0.x - c.p0.x, c.y0.v - c.p0.v}, c.H, c.b, 6, 8);
+    *declined = 1;
+    const double h0 = c.L->cell;
+    if (!(h0 > 0.0) || c.H > 256.0 * h0 || !(c.H > w->min_step)) return o;
+    Node na = {0.0, c.y0, 0.0, 0.0, 0.0, 0.0, {1.0, 0.0, 0.0, 1.0}, *ph0};
+    node_derivatives(w, c.L, &na);
+    double h = h0;
+    while (na.t < c.H) {
+        double tb = na.t + h;
+        if (tb > c.H - 1e-3 * h) tb = c.H;
+        Node nb;
+        if (c.F && tb == c.H)
+            node_level_end(w, &c, &nb);
+        else
+            node_from(w, &c, &na, tb - na.t, &nb);
+        nb.t = tb; /* na.t + (tb - na.t) may differ from tb in the last bit */
+        const double hh = tb - na.t;
+        double dir = cell_sign(na.y.v, na.acc, na.jerk, nb.y.v, nb.acc, nb.jerk, hh, c.b[7]);
+        Node tp;
+        int turning = 0;
+        if (dir == 0.0) {
+            const int sa = cell_sign(na.acc, na.jerk, na.snap, nb.acc, nb.jerk, nb.snap, hh, c.b[8]);
+            if (sa != 0 && sa * na.y.v >= 0.0)
+                dir = sa; /* V moves away from 0 or starts there: X monotone */
+            else if (sa != 0 && sa * nb.y.v <= 0.0)
+                dir = -sa;
+            else if (sa != 0) {
+                /* one turning point inside: V = 0 crossed upwards (sa = +1, a minimum of X) or down */
+                if (!cell_land(w, &c, &na, &nb, 1, -sa, 0.0, &tp)) break;
+                turning = 1;
+                dir = -sa;
+            } else {
+                if (hh < 2.0 * h0 / (1 << CELL_HALVINGS)) break;
+                h = 0.5 * hh;
+                continue;
+            }
+        }
+        Node at;
+        int crossed;
+        if (turning) {
+            for (int j = 0; j < c.nb; j++)
+                if (fabs(c.bd[j].sign * (tp.y.x - c.bd[j].level)) <= CELL_NEAR) goto decline;
+            crossed = cell_crossing(w, &c, &na, &tp, dir, &at);
+            if (crossed == -1) {
+                if (tp.y.x < m->x_min) m->x_min = tp.y.x;
+                if (tp.y.x > m->x_max) m->x_max = tp.y.x;
+                crossed = cell_crossing(w, &c, &tp, &nb, -dir, &at);
+            }
+        } else
+            crossed = cell_crossing(w, &c, &na, &nb, dir, &at);
+        if (crossed == -2) break;
+        if (crossed >= 0) {
+            *declined = 0;
+            const double o_at = cell_commit(w, &c, &at);
+            enter_region(w, &c.bd[crossed], o_at, 0);
+            return o_at;
+        }
+        cell_arm(w, &c, &nb);
+        if (nb.y.x < m->x_min) m->x_min = nb.y.x;
+        if (nb.y.x > m->x_max) m->x_max = nb.y.x;
+        na = nb;
+        h = 2.0 * hh < h0 ? 2.0 * hh : h0;
+    }
+    if (na.t >= c.H) {
+        *declined = 0;
+        cell_commit(w, &c, &na);
+        return o_stop;
+    }
+decline:
+    return na.t > 0.0 ? cell_commit(w, &c, &na) : o;
+}
+
 int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offset_end, char *msg, int len) {
     Walk w = {.s = s, .m = m, .T = gear_period(m), .W = m->Omega, .zeta = m->zeta,
               .y = {m->X, m->V}, .tx = m->tan_x, .tv = m->tan_v, .log_growth = 0.0,
@@ -754,6 +1161,7 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
         const double o_begin = m->offset;
         double o = o_begin;
         w.entered = 0; /* a change exactly at the piece's end is not an early stop (the step ends there anyway) */
+        int cells = 1; /* the cell walk, until it leaves the rest of the piece to the certified sub-steps */
         while (o < o_stop) {
             /* with s->stop_at_crossing, a contact change inside the piece ends the step there, whichever
              * path located it (take_crossing, a monotone step or a turning-point probe) */
@@ -765,6 +1173,14 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
                 snprintf(msg, (size_t)len, "exact solver made no progress at tau = %.17g (X = %.17g, V = %.17g)",
                          (double)m->period_index * w.T + o, w.y.x, w.y.v);
                 return 1;
+            }
+            if (cells) {
+                const LevelFlow *F = &s->level[m->level][m->contact + 1];
+                const int whole = o == o_begin && o == F->start && o_stop == F->end;
+                int declined;
+                o = cell_walk(&w, o, o_stop, whole ? F : NULL, &declined);
+                cells = !declined;
+                continue;
             }
             Point p;
             point_at(&w, o, o_stop, &p);

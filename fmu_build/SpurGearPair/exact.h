@@ -15,6 +15,9 @@ typedef struct {
     int underdamped;
     double w;         /* damped frequency (underdamped) */
     double mu;        /* sqrt(zeta^2 - kappa) (critically or overdamped, or separated) */
+    /* the cell walk's standard cell (exact.c, CELL_SPAN): its length, the flow over it, the
+     * constant force's part of the particular solution at its end, the forcing phase's rotation */
+    double cell, cell_e11, cell_e12, cell_e21, cell_e22, cell_cx, cell_cv, cell_cos, cell_sin;
 } LinearPiece;
 
 /* The flow over one whole stiffness level in one contact region, precomputed

@@ -24,8 +24,10 @@ periodic cycle) a run ends on can change with a round-off-level change of the
 integrator. Two builds of the exact solver that agree with the scipy oracle
 to ~1e-9 over 20 periods gave different labels at 11 of the 56 check points.
 A label is therefore compared exactly only where the golden run was robust
-(all probes ended on the same attractor); elsewhere a change is printed as a
-note. Aperiodic labels (chaos, quasi-periodic, unresolved) count as one class,
+(all probes ended on the same attractor, with the same impact type); elsewhere
+a change is printed as a note. In a chaotic window the impact type depends on
+whether the window holds a rare back-side impact: at Omega = 1.55 and 1.575 the
+probes disagree on it, so there it is not robust either. Aperiodic labels (chaos, quasi-periodic, unresolved) count as one class,
 since a chaotic window's label depends on statistics near their thresholds. The LLE of a periodic orbit over a finite window carries a bounded
 term that depends on the tangent direction at the window's start (about
 ``1 / (n_sample T)``), so it is compared on that scale.
@@ -107,7 +109,10 @@ def _check_point(system: GearSystem, lengths: OrbitSettings, param: str, value: 
     system = system.with_value(param, value)
     runs = [analyse_point(system, lengths, dx, dv) for dx, dv in ((0.0, 0.0),) + PROBES]
     point = runs[0]
-    robust = all(same_attractor(point.orbit, other.orbit, point.motion, other.motion) for other in runs[1:])
+    # the impact type of an aperiodic window is a statistic of it (whether the window holds a
+    # back-side impact): robust only where every probe's window agrees on it too
+    robust = all(same_attractor(point.orbit, other.orbit, point.motion, other.motion) and other.impact == point.impact
+                 for other in runs[1:])
     n = point.motion.period
     cycle = sorted(map(tuple, point.orbit.poincare[-n:].tolist())) if n else None
     return {
