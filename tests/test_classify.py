@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pysim.dynamics.classify import _displacement_less_oscillation, classify, detect_period, zero_one_test
+from pysim.dynamics.classify import _displacement_less_oscillation, _Waves, classify, detect_period, zero_one_test
 
 N_POINTS = 512
 
@@ -232,7 +232,7 @@ def test_displacement_matches_its_definition(kind: str) -> None:
     for n in (30, 97, 512, 1031):
         x = _series(kind, n, rng)
         c = rng.uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, 7)
-        got = _displacement_less_oscillation(x, c, n // 10)
+        got = _displacement_less_oscillation(x, _Waves.of(c, n // 10))
         want = np.array([_displacement_by_definition(x, ci, n // 10) for ci in c], dtype=float)
         # 1e-10 of D: measured up to 2.5e-11 on the regular series far from 0 (the FFT of the paths, which the
         # classifier used before, 2.4e-10 there) and 1e-13 on the others

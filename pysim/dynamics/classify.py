@@ -150,15 +150,80 @@ def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int 
     return None
 
 
-def _row_correlation(lags: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Correlation of each row of ``d`` with ``lags``; 0 for (numerically) flat rows."""
+@dataclass(frozen=True)
+class _Layout:
+    """What the 0-1 test's sums take of a series of ``N`` values but its values: the positions summed and
+    the lags' constants for ``n_cut`` lags. Formed once per ``(N, n_cut)`` (:func:`_layout`), since every
+    cell of a chart has the same ``N`` and forming them costs as much as the sums.
+
+    Attributes
+    ----------
+    k : numpy.ndarray
+        ``0 .. N - 1`` (float): the weights of the products' second sums.
+    k_tail : numpy.ndarray
+        ``N - 1, N - 2, .., N - n_cut``: ``k`` of the last ``n_cut`` products, last first.
+    remaining : numpy.ndarray
+        ``N - j`` for ``j = 0 .. n_cut`` (float, one row).
+    lag_at, head_at, end_at : numpy.ndarray
+        Flat positions of ``D[N - m + 1]``, ``D[n - m + 1]`` and ``D[N - n + 1]`` (:func:`_lag_sums`) in the
+        arrays of the ends and of the starts, for every ``0 <= m < n <= n_cut``.
+    sums_at : numpy.ndarray
+        Flat positions of those ``(n, m)`` in the ``(n_cut, n_cut)`` lag sums.
+    window_end, window_start, windows_at : numpy.ndarray
+        The prefix sums whose difference is each window's sum (:func:`_displacement_less_oscillation`),
+        and the flat positions of the windows ``r < n`` in their ``(n_cut, n_cut)`` array.
+    counts : numpy.ndarray
+        ``N - n``, ``n = 1 .. n_cut``: the windows of ``n`` samples (float).
+    lag_c : numpy.ndarray
+        The lags ``1 .. n_cut`` less their mean.
+    lag_norm : numpy.float64
+        The norm of ``lag_c``.
+    """
+
+    k: np.ndarray
+    k_tail: np.ndarray
+    remaining: np.ndarray
+    lag_at: np.ndarray
+    head_at: np.ndarray
+    end_at: np.ndarray
+    sums_at: np.ndarray
+    window_end: np.ndarray
+    window_start: np.ndarray
+    windows_at: np.ndarray
+    counts: np.ndarray
+    lag_c: np.ndarray
+    lag_norm: np.float64
+
+
+@functools.lru_cache(maxsize=16)
+def _layout(n_pts: int, n_cut: int) -> _Layout:
+    """The :class:`_Layout` of ``n_pts`` values and ``n_cut`` lags (its arrays read-only: they are shared)."""
+    k = np.arange(n_pts, dtype=float)
+    n, m = np.nonzero(np.arange(n_cut)[None, :] < np.arange(1, n_cut + 1)[:, None])  # row n - 1, column m
+    n += 1
+    lags = np.arange(1, n_cut + 1, dtype=float)
     lag_c = lags - lags.mean()
+    layout = _Layout(
+        k=k, k_tail=k[n_pts - n_cut:][::-1].copy(), remaining=(n_pts - np.arange(n_cut + 1.0))[None, :],
+        lag_at=m * (n_cut + 1) + m, head_at=m * (n_cut + 2) + n - m + 1, end_at=m * (n_cut + 1) + n,
+        sums_at=(n - 1) * n_cut + m, window_end=np.minimum(n_pts - n + 1 + m, n_pts), window_start=1 + m,
+        windows_at=(n - 1) * n_cut + m, counts=n_pts - lags, lag_c=lag_c, lag_norm=np.sqrt((lag_c**2).sum()))
+    for value in vars(layout).values():
+        if isinstance(value, np.ndarray):
+            value.flags.writeable = False
+    return layout
+
+
+def _row_correlation(layout: _Layout, d: np.ndarray) -> np.ndarray:
+    """Correlation of each row of ``d`` with the lags ``1 .. n_cut``; 0 for (numerically) flat rows."""
     d_c = d - d.mean(axis=1, keepdims=True)
-    norm = np.sqrt((lag_c**2).sum()) * np.sqrt((d_c**2).sum(axis=1))
+    norm = layout.lag_norm * np.sqrt((d_c**2).sum(axis=1))
     # A flat D_c (e.g. a constant input, where D_c = 0 up to round-off) is
     # bounded motion; correlating round-off with the lags would be noise.
-    flat = np.ptp(d, axis=1) <= 1e-9 * np.maximum(np.abs(d).max(axis=1), 1.0)
-    corr = np.where(flat, 0.0, (d_c @ lag_c) / np.where(norm > 0.0, norm, 1.0))
+    # (each row's range and largest |D| from its maximum and minimum: two passes, not four)
+    high, low = d.max(axis=1), d.min(axis=1)
+    flat = high - low <= 1e-9 * np.maximum(np.maximum(np.abs(high), np.abs(low)), 1.0)
+    corr = np.where(flat, 0.0, (d_c @ layout.lag_c) / np.where(norm > 0.0, norm, 1.0))
     return corr
 
 
@@ -177,30 +242,76 @@ def _lag_sums(phi: np.ndarray, n_cut: int) -> np.ndarray:
     lagged products (no prefix sum along them).
     """
     n_pts = phi.size
-    lagged = np.lib.stride_tricks.sliding_window_view(np.concatenate((phi, np.zeros(n_cut))), n_pts)[:n_cut]
+    layout = _layout(n_pts, n_cut)
+    padded = np.zeros(n_pts + n_cut)
+    padded[:n_pts] = phi
+    # row m of the view is padded[m : m + N]: a strided view, no copy
+    lagged = np.ndarray((n_cut, n_pts), buffer=padded, strides=(padded.itemsize, padded.itemsize))
     products = phi[None, :] * lagged  # row m: phi[k] phi[k + m], zero where k + m >= N
-    k = np.arange(n_pts, dtype=float)
     # D[i] for i = 0 .. n_cut + 1 (the windows' starts)
     head = np.zeros((n_cut, n_cut + 2))
-    head[:, 2:] = np.cumsum(np.cumsum(products[:, :n_cut], axis=1), axis=1)
+    np.cumsum(np.cumsum(products[:, :n_cut], axis=1), axis=1, out=head[:, 2:])
     # D[N - j + 1] for j = 0 .. n_cut (the windows' ends), from the sums without the last j terms
     tail = products[:, n_pts - n_cut:][:, ::-1]  # q[N - 1], q[N - 2], ...
-    j = np.arange(n_cut + 1)
-    below0 = products.sum(axis=1)[:, None] - np.concatenate((np.zeros((n_cut, 1)), np.cumsum(tail, axis=1)), axis=1)
-    below1 = (products @ k)[:, None] - np.concatenate(
-        (np.zeros((n_cut, 1)), np.cumsum(tail * k[n_pts - n_cut:][::-1], axis=1)), axis=1)
-    end = (n_pts - j)[None, :] * below0 - below1
-    n = np.arange(1, n_cut + 1)[:, None]
-    m = np.arange(n_cut)[None, :]
-    inside = m < n
-    rows = np.broadcast_to(m, inside.shape)
-    s = end[rows, m] - head[rows, np.where(inside, n - m + 1, 0)] - end[rows, n]
-    return np.where(inside, s, 0.0)
+    dropped = np.zeros((2, n_cut, n_cut + 1))  # the last j terms of both sums
+    np.cumsum(tail, axis=1, out=dropped[0, :, 1:])
+    np.cumsum(tail * layout.k_tail, axis=1, out=dropped[1, :, 1:])
+    below0 = products.sum(axis=1)[:, None] - dropped[0]
+    below1 = (products @ layout.k)[:, None] - dropped[1]
+    end = (layout.remaining * below0 - below1).ravel()
+    sums = np.zeros(n_cut * n_cut)
+    sums[layout.sums_at] = end[layout.lag_at] - head.ravel()[layout.head_at] - end[layout.end_at]
+    return sums.reshape(n_cut, n_cut)
 
 
-def _displacement_less_oscillation(phi: np.ndarray, c: np.ndarray, n_cut: int) -> np.ndarray:
+@dataclass(frozen=True)
+class _Waves:
+    """``e^{i m c}`` for the lags ``m < n_cut``, one row per frequency ``c``, and what the 0-1 test's sums
+    take of it: functions of the frequencies alone, formed once for a seed's (:func:`_seeded_waves`).
+
+    Attributes
+    ----------
+    cos, sin : numpy.ndarray
+        ``cos(m c)``, ``sin(m c)``, shape ``(n_c, n_cut)``.
+    weighted_cos : numpy.ndarray
+        ``(2 - [m = 0]) cos(m c)``: the lag sums' factors (:func:`_lag_sums`).
+    g_re, g_im : numpy.ndarray
+        ``G_n = sum_{s < n} e^{i s c}`` for ``n = 1 .. n_cut``.
+    """
+
+    cos: np.ndarray
+    sin: np.ndarray
+    weighted_cos: np.ndarray
+    g_re: np.ndarray
+    g_im: np.ndarray
+
+    @classmethod
+    def of(cls, c: np.ndarray, n_cut: int) -> _Waves:
+        m = np.arange(n_cut)
+        angle = np.outer(c, m)
+        cos, sin = np.cos(angle), np.sin(angle)
+        return cls(cos, sin, cos * np.where(m == 0, 1.0, 2.0), np.cumsum(cos, axis=1), np.cumsum(sin, axis=1))
+
+    @property
+    def n_cut(self) -> int:
+        return self.cos.shape[1]
+
+
+@functools.lru_cache(maxsize=16)
+def _seeded_waves(seed: int, n_c: int, n_cut: int) -> _Waves:
+    """The :class:`_Waves` of the 0-1 test's frequencies ``c`` for a seed (drawn once: a generator and the
+    cosines cost more than the test's sums); its arrays read-only, since they are shared."""
+    c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
+    waves = _Waves.of(c, n_cut)
+    for value in vars(waves).values():
+        value.flags.writeable = False
+    return waves
+
+
+def _displacement_less_oscillation(phi: np.ndarray, waves: _Waves) -> np.ndarray:
     """``D_c(n) = M_c(n) - mean(phi)^2 (1 - cos n c) / (1 - cos c)`` for ``n = 1 .. n_cut`` and each ``c``
-    (one row per ``c``), ``M_c(n) = mean_t |z_c[t + n] - z_c[t]|^2`` with ``z_c = cumsum(phi_j e^{i j c})``.
+    (one row per ``c``, the frequencies of ``waves``), ``M_c(n) = mean_t |z_c[t + n] - z_c[t]|^2`` with
+    ``z_c = cumsum(phi_j e^{i j c})``.
 
     With ``phi = mu + psi`` the increment of ``z_c`` is ``mu E + Z``, ``E`` that of ``cumsum(e^{i j c})``
     and ``Z`` that of ``cumsum(psi_j e^{i j c})``. ``|E|^2 = (1 - cos n c) / (1 - cos c)`` for every
@@ -210,30 +321,20 @@ def _displacement_less_oscillation(phi: np.ndarray, c: np.ndarray, n_cut: int) -
     needs only prefix sums of ``psi``. Nothing of size ``mu^2`` is formed, so a regular orbit far from
     ``X = 0``, where ``D`` is a small remainder of ``M``, keeps its digits.
     """
-    n_pts = phi.size
+    n_pts, n_cut = phi.size, waves.n_cut
+    layout = _layout(n_pts, n_cut)
     mu = phi.mean()
     psi = phi - mu
-    m = np.arange(n_cut)
-    lags = np.arange(1, n_cut + 1)
-    weights = np.where(m == 0, 1.0, 2.0)
-    angle = np.outer(c, m)
-    cos, sin = np.cos(angle), np.sin(angle)  # e^{i m c}, m < n_cut
-    squares = (cos * weights) @ _lag_sums(psi, n_cut).T
-    prefix = np.concatenate(([0.0], np.cumsum(psi)))
-    n, r = lags[:, None], m[None, :]
-    windows = np.where(r < n, prefix[np.minimum(n_pts - n + 1 + r, n_pts)] - prefix[1 + r], 0.0)
+    squares = waves.weighted_cos @ _lag_sums(psi, n_cut).T
+    prefix = np.zeros(n_pts + 1)
+    np.cumsum(psi, out=prefix[1:])
+    # windows[n - 1, r]: the sum of psi[t + 1 + r] over the windows, r < n (0 beyond)
+    windows = np.zeros(n_cut * n_cut)
+    windows[layout.windows_at] = prefix[layout.window_end] - prefix[layout.window_start]
+    windows = windows.reshape(n_cut, n_cut)
     # Re(conj(G_n) F) with G_n = sum_{s < n} e^{i s c} and F = sum_{r < n} e^{i r c} windows[n, r]
-    g_re, g_im = np.cumsum(cos, axis=1), np.cumsum(sin, axis=1)
-    cross = 2.0 * mu * (g_re * (cos @ windows.T) + g_im * (sin @ windows.T))
-    return (squares + cross) / (n_pts - lags)
-
-
-@functools.lru_cache(maxsize=16)
-def _frequencies(seed: int, n_c: int) -> np.ndarray:
-    """The 0-1 test's frequencies ``c`` for a seed (drawn once: a generator costs more than the test's sums)."""
-    c = np.random.default_rng(seed).uniform(np.pi / 5.0, 4.0 * np.pi / 5.0, n_c)
-    c.flags.writeable = False
-    return c
+    cross = 2.0 * mu * (waves.g_re * (waves.cos @ windows.T) + waves.g_im * (waves.sin @ windows.T))
+    return (squares + cross) / layout.counts
 
 
 def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
@@ -263,12 +364,11 @@ def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
     SIAM J. Appl. Dyn. Syst. 8, 2009).
     """
     phi = np.asarray(x, dtype=float).ravel()
-    if phi.size < MIN_01_POINTS or not np.all(np.isfinite(phi)):
+    if phi.size < MIN_01_POINTS or not np.isfinite(phi).all():
         raise ValueError(f"zero_one_test needs >= {MIN_01_POINTS} finite values, got {phi.size}")
-    c = _frequencies(seed, n_c)
     n_cut = phi.size // 10
-    lags = np.arange(1, n_cut + 1, dtype=float)
-    return float(np.median(_row_correlation(lags, _displacement_less_oscillation(phi, c, n_cut))))
+    d = _displacement_less_oscillation(phi, _seeded_waves(seed, n_c, n_cut))
+    return float(np.median(_row_correlation(_layout(phi.size, n_cut), d)))
 
 
 def _halves(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
