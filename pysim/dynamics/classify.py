@@ -98,7 +98,10 @@ def _as_points(points: np.ndarray) -> np.ndarray:
 
 def _spread(pts: np.ndarray) -> float:
     """Attractor size: the largest coordinate range of the points."""
-    return float(np.ptp(pts, axis=0).max())
+    # each coordinate's range along a contiguous row: reducing the (N, d) array over N costs four times
+    # as much (its rows of d values taken one by one); maxima and minima are exact either way
+    coordinates = np.ascontiguousarray(pts.T)
+    return float((coordinates.max(axis=1) - coordinates.min(axis=1)).max())
 
 
 def _tolerance(pts: np.ndarray, rel_tol: float, scale: float | None, abs_tol: float | None = None) -> float:
@@ -139,7 +142,11 @@ def detect_period(points: np.ndarray, *, rel_tol: float = 1e-6, max_period: int 
         for all ``i``, or ``None``.
     """
     pts = _as_points(points)
-    tol = _tolerance(pts, rel_tol, scale, abs_tol)
+    return _smallest_period(pts, _tolerance(pts, rel_tol, scale, abs_tol), max_period)
+
+
+def _smallest_period(pts: np.ndarray, tol: float, max_period: int) -> int | None:
+    """:func:`detect_period` of validated points with the tolerance given."""
     n_max = min(max_period, len(pts) // 2)
     # a period must first of all bring the first point back: one vectorised distance per n rules out
     # almost every n before the whole sequence is compared (the same distances the full check takes)
@@ -371,11 +378,12 @@ def zero_one_test(x: np.ndarray, *, seed: int = 0, n_c: int = 100) -> float:
     return float(np.median(_row_correlation(_layout(phi.size, n_cut), d)))
 
 
-def _halves(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two consecutive equal windows; an odd leading point (most transient) is dropped."""
+def _halves(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The window of two consecutive equal halves and the halves (views); an odd leading point (most
+    transient) is dropped."""
     half = len(pts) // 2
     tail = pts[len(pts) - 2 * half:]
-    return tail[:half], tail[half:]
+    return tail, tail[:half], tail[half:]
 
 
 def unbounded(reason: str) -> Classification:
@@ -400,8 +408,9 @@ def _periodic(n: int, pts: np.ndarray, tol: float, lle: float | None, lle_tol: f
                           f"period {n} in both halves of {len(pts)} points (tol {tol:.2g}); {lle_text}{note}")
 
 
-def _drift(first: np.ndarray, second: np.ndarray) -> float:
-    """Non-stationarity of a window: shift of centroid or RMS size between halves.
+def _drift(first: np.ndarray, second: np.ndarray, whole: np.ndarray) -> float:
+    """Non-stationarity of a window ``whole`` (``first`` and ``second`` one after the other): shift of
+    centroid or RMS size between halves.
 
     Both are relative to the RMS size of the whole window.  A converging
     transient changes at least one of them (a spiral its size, a monotone
@@ -413,18 +422,18 @@ def _drift(first: np.ndarray, second: np.ndarray) -> float:
 
     shift = float(np.linalg.norm(first.mean(axis=0) - second.mean(axis=0)))
     size_change = abs(rms(first) - rms(second))
-    whole = rms(np.vstack((first, second)))
-    return max(shift, size_change) / max(whole, np.finfo(float).tiny)
+    return max(shift, size_change) / max(rms(whole), np.finfo(float).tiny)
 
 
-def _aperiodic(first: np.ndarray, second: np.ndarray, lle: float | None, lle_tol: float,
+def _aperiodic(halves: tuple[np.ndarray, np.ndarray, np.ndarray], lle: float | None, lle_tol: float,
                thresholds: tuple[float, float, float], seed: int, note: str) -> Classification:
-    """Label for a window without a period: needs a stationary window, the LLE and the 0-1 test."""
+    """Label for a window without a period (the window and its halves, :func:`_halves`): needs a stationary
+    window, the LLE and the 0-1 test."""
     k_chaos, k_regular, drift_tol, chaos_drift_tol = thresholds
-    pts = np.vstack((first, second))
-    k = zero_one_test(pts[:, 0], seed=seed)
+    tail, first, second = halves
+    k = zero_one_test(tail[:, 0], seed=seed)
     head = f"no period found; K = {k:.3f}"
-    drift = _drift(first, second)
+    drift = _drift(first, second, tail)
     chaotic = lle is not None and lle > lle_tol and k > k_chaos
     allowed = chaos_drift_tol if chaotic else drift_tol
     if drift > allowed:
@@ -481,24 +490,24 @@ def classify(points: np.ndarray, lle: float | None, *, rel_tol: float = 1e-6, ma
         Label, period, evidence and reason.
     """
     pts = _as_points(points)
-    first, second = _halves(pts)
+    tail, first, second = halves = _halves(pts)
     testable = min(max_period, len(first) // min_repeats)
     if testable < 1:
         raise ValueError(f"{len(pts)} points are too few: each half needs {min_repeats} repetitions of a period")
     note = "" if testable == max_period else (
         f" (only periods <= {testable} testable with {len(pts)} points; "
         f"{2 * min_repeats * max_period} needed for {max_period})")
-    tail = np.vstack((first, second))
-    span = max(_spread(tail), scale or 0.0)
+    # each half judged on the whole window's scale: as detect_period(half, scale=max(spread of the
+    # window, scale)) would, whose own spread never exceeds the window's
     tol = _tolerance(tail, rel_tol, scale)
-    p1 = detect_period(first, rel_tol=rel_tol, max_period=testable, scale=span)
-    p2 = detect_period(second, rel_tol=rel_tol, max_period=testable, scale=span)
+    p1 = _smallest_period(first, tol, testable)
+    p2 = _smallest_period(second, tol, testable)
     if p1 is not None and p1 == p2:
         return _periodic(p1, tail, tol, lle, lle_tol, note)
     if p1 != p2:
         return _unresolved(f"halves disagree (first: {_describe(p1)}, second: {_describe(p2)}): "
                            f"transient not died out or tolerance too tight{note}", lle)
-    return _aperiodic(first, second, lle, lle_tol, (k_chaos, k_regular, drift_tol, chaos_drift_tol), seed, note)
+    return _aperiodic(halves, lle, lle_tol, (k_chaos, k_regular, drift_tol, chaos_drift_tol), seed, note)
 
 
 def _describe(period: int | None) -> str:
