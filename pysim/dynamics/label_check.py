@@ -12,6 +12,7 @@ is stable (an attractor), and leave the brute-force label otherwise.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -23,6 +24,9 @@ from pysim.system import GearSystem
 #: An ``unresolved`` run "nearly repeats" with period ``n`` when its last point is this close to the point
 #: ``n`` periods before it, relative to the size of its last ``2 MAX_PERIOD`` points.
 NEAR_REPEAT_TOL = 1e-3
+#: Relative room of :func:`near_repeat`'s vectorised choice of candidates (far above round-off, far below the
+#: tolerance).
+NEAR_REPEAT_MARGIN = 1e-9
 #: The run's last point must lie this close to the refined orbit (relative to the orbit's size, at least
 #: 1) for the orbit to be the run's attractor.
 ON_ORBIT_TOL = 1e-3
@@ -49,9 +53,10 @@ class ShootingCheck:
     distance: float
     reason: str
 
-    @property
+    @cached_property
     def attractor(self) -> PeriodicOrbit | None:
-        """The refined orbit when it is the run's attractor: stable and through the run's last point."""
+        """The refined orbit when it is the run's attractor: stable and through the run's last point (cached:
+        a chart cell's record reads it several times, and the check is frozen)."""
         if self.orbit is None or not self.orbit.stable:
             return None
         scale = max(1.0, float(np.ptp(self.orbit.points[:, 0])))
@@ -82,9 +87,15 @@ def near_repeat(poincare: np.ndarray, max_period: int = MAX_PERIOD, rel_tol: flo
     pts = np.asarray(poincare, dtype=float)
     tail = pts[-2 * max_period:]
     scale = max(1.0, float(np.ptp(tail, axis=0).max())) if len(tail) else 1.0
-    for n in range(1, min(max_period, len(pts) - 1) + 1):
-        if np.linalg.norm(pts[-1] - pts[-1 - n]) <= rel_tol * scale:
-            return n
+    limit, n_max = rel_tol * scale, min(max_period, len(pts) - 1)
+    if n_max < 1:
+        return None
+    # every n's distance at once picks the candidates, with room for the last bits by which the two ways
+    # of summing the squares may differ; each candidate in turn is then judged as one distance alone
+    back = np.linalg.norm(pts[-1] - pts[-2::-1][:n_max], axis=1)
+    for n in np.flatnonzero(back <= limit * (1.0 + NEAR_REPEAT_MARGIN)) + 1:
+        if np.linalg.norm(pts[-1] - pts[-1 - n]) <= limit:
+            return int(n)
     return None
 
 

@@ -91,12 +91,13 @@ class PeriodicOrbit:
     def fixed_point(self) -> np.ndarray:
         return self.points[0]
 
+    # the derived values a label check reads several times per orbit are cached (the record is frozen)
     @cached_property
     def multipliers(self) -> np.ndarray:
         """Floquet multipliers (eigenvalues of :attr:`monodromy`), largest modulus first."""
         return sorted_multipliers(self.monodromy)
 
-    @property
+    @cached_property
     def stability(self) -> str:
         """``"stable"``, ``"unstable"`` or ``"neutral"`` (see :func:`stability_of`)."""
         return stability_of(self.multipliers)
@@ -116,7 +117,7 @@ class PeriodicOrbit:
         """``log max|multiplier| / (n T)``: the orbit's largest Lyapunov exponent per unit ``tau``."""
         return math.log(float(np.abs(self.multipliers).max())) / (self.period * self.params.period)
 
-    @property
+    @cached_property
     def minimal_period(self) -> int:
         """Smallest ``d`` dividing ``n`` with ``P^d(x) = x`` (to 1e-7 of the orbit's size)."""
         size = max(1.0, float(np.ptp(self.points[:, 0])) if self.period > 1 else 1.0)
