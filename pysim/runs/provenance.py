@@ -56,8 +56,13 @@ def fmu_digest(fmu_path: Path | None = None) -> str:
     return hashlib.sha256(fmu_file(fmu_path).read_bytes()).hexdigest()[:16]
 
 
+@lru_cache(maxsize=1)
 def code_digest() -> str:
-    """SHA-256 of pysim's sources: results of other code are other results."""
+    """SHA-256 of pysim's sources: results of other code are other results.
+
+    Read once per process, as :func:`git_commit` is: the code a process runs is the code it started with,
+    and each chart asked twice for the hash of every source file (about 10 ms each time).
+    """
     digest = hashlib.sha256()
     for source in sorted(PACKAGE_ROOT.rglob("*.py")):
         digest.update(source.relative_to(PACKAGE_ROOT).as_posix().encode() + b"\0" + source.read_bytes())
