@@ -417,12 +417,14 @@ def _drift(first: np.ndarray, second: np.ndarray, whole: np.ndarray) -> float:
     approach its centroid), while recurrent motion leaves both unchanged up to
     sampling noise.
     """
-    def rms(p: np.ndarray) -> float:
-        return float(np.sqrt(((p - p.mean(axis=0)) ** 2).sum(axis=1).mean()))
+    def rms(p: np.ndarray, centroid: np.ndarray) -> float:
+        return float(np.sqrt(((p - centroid) ** 2).sum(axis=1).mean()))
 
-    shift = float(np.linalg.norm(first.mean(axis=0) - second.mean(axis=0)))
-    size_change = abs(rms(first) - rms(second))
-    return max(shift, size_change) / max(rms(whole), np.finfo(float).tiny)
+    # each centroid once (a mean over the rows of an (N, 2) array costs as much as the rest)
+    centre1, centre2 = first.mean(axis=0), second.mean(axis=0)
+    shift = float(np.linalg.norm(centre1 - centre2))
+    size_change = abs(rms(first, centre1) - rms(second, centre2))
+    return max(shift, size_change) / max(rms(whole, whole.mean(axis=0)), np.finfo(float).tiny)
 
 
 def _aperiodic(halves: tuple[np.ndarray, np.ndarray, np.ndarray], lle: float | None, lle_tol: float,
