@@ -320,18 +320,17 @@ class _ChartFile:
         ds.start = spec.start
         ds.settings = json.dumps(settings, sort_keys=True)
         ds.complete = 0
-        self.open_rows: dict[int, tuple[dict[str, np.ndarray], list[int]]] = {}
+        self.open_rows: dict[int, tuple[list[CellRecord | None], list[int]]] = {}
         self.last_sync = time.monotonic()
 
     def write(self, j: int, i: int, records: list[CellRecord]) -> None:
         """Cells ``(j, i), (j, i + 1), ...`` of row ``j``."""
+        # the records are kept as they come and made into the row's arrays once it is written: a numpy
+        # assignment per variable and cell cost more than the rest of the client's work on a cell
         if j not in self.open_rows:
-            self.open_rows[j] = ({name: np.full(self.nx, fill, dtype=kind) for name, (kind, fill, _) in
-                                  VARIABLES.items()}, [0])
-        row, filled = self.open_rows[j]
-        for name, values in zip(CellRecord._fields, zip(*records)):
-            if name in row:
-                row[name][i:i + len(records)] = values
+            self.open_rows[j] = ([None] * self.nx, [0])
+        cells, filled = self.open_rows[j]
+        cells[i:i + len(records)] = records
         filled[0] += len(records)
         if filled[0] == self.nx:
             self._write_row(j)
@@ -340,9 +339,10 @@ class _ChartFile:
             self.last_sync = time.monotonic()
 
     def _write_row(self, j: int) -> None:
-        row, _ = self.open_rows.pop(j)
-        for name, values in row.items():
-            self.vars[name][j, :] = values
+        cells, _ = self.open_rows.pop(j)
+        for name, (kind, fill, _) in VARIABLES.items():
+            column = CellRecord._fields.index(name)
+            self.vars[name][j, :] = np.array([fill if cell is None else cell[column] for cell in cells], dtype=kind)
 
     def close(self, complete: bool) -> None:
         for j in sorted(self.open_rows):
