@@ -10,15 +10,16 @@ The chart is a NetCDF-4 file that xarray reads directly
 (``xarray.open_dataset``): dimensions and coordinates named after the two
 parameters (``y`` first), and per cell the motion type and period, the
 largest Lyapunov exponent, the 0-1 test's K, the impact type, the extremes of
-X and the sensitivity flag. The file is written as cells arrive, a row as
-soon as it is complete (and synced every :data:`SYNC_SECONDS`), so only the
-few rows in progress are held in memory; cells not yet computed hold the
-variables' fill values. Categorical variables are integer
+X and the sensitivity flag. The file is written as cells arrive: at every
+sync (every :data:`SYNC_SECONDS`) the rows completed since the last one, so
+only the rows in progress and the cells of the last few seconds are held in
+memory; cells not yet computed hold the variables' fill values. Categorical variables are integer
 codes described by CF ``flag_values`` / ``flag_meanings`` attributes.
 """
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
 from collections.abc import Sequence
@@ -279,10 +280,11 @@ def chart_settings(system: GearSystem, lengths: OrbitSettings, spec: ChartSpec) 
 class _ChartFile:
     """The NetCDF file, created with every cell at its fill value and filled row by row.
 
-    Cells arrive in any order; a row is written (one slice per variable) as
-    soon as all its cells are in, because a netCDF call per cell would cost
-    more than the client can afford. Rows still open when the run stops are
-    written with fill values in their missing cells.
+    Cells arrive in any order; the rows whose cells are all in are written at
+    the next sync, each run of consecutive rows as one slab per variable,
+    because a netCDF call costs more than the client's work on a whole row (a
+    call per cell would cost more than the client can afford). Rows still open
+    when the run stops are written with fill values in their missing cells.
     """
 
     def __init__(self, path: Path, system: GearSystem, lengths: OrbitSettings, spec: ChartSpec) -> None:
@@ -321,6 +323,7 @@ class _ChartFile:
         ds.settings = json.dumps(settings, sort_keys=True)
         ds.complete = 0
         self.open_rows: dict[int, tuple[list[CellRecord | None], list[int]]] = {}
+        self.complete_rows: list[int] = []
         self.last_sync = time.monotonic()
 
     def write(self, j: int, i: int, records: list[CellRecord]) -> None:
@@ -333,20 +336,25 @@ class _ChartFile:
         cells[i:i + len(records)] = records
         filled[0] += len(records)
         if filled[0] == self.nx:
-            self._write_row(j)
+            self.complete_rows.append(j)
         if time.monotonic() - self.last_sync > SYNC_SECONDS:
+            self._write_rows(sorted(self.complete_rows))
+            self.complete_rows.clear()
             self.ds.sync()
             self.last_sync = time.monotonic()
 
-    def _write_row(self, j: int) -> None:
-        cells, _ = self.open_rows.pop(j)
-        for name, (kind, fill, _) in VARIABLES.items():
-            column = CellRecord._fields.index(name)
-            self.vars[name][j, :] = np.array([fill if cell is None else cell[column] for cell in cells], dtype=kind)
+    def _write_rows(self, rows: list[int]) -> None:
+        """Rows ``rows`` (increasing), each run of consecutive ones in one slab per variable."""
+        for _, pairs in itertools.groupby(enumerate(rows), key=lambda pair: pair[1] - pair[0]):
+            run = [j for _, j in pairs]
+            cells = [cell for j in run for cell in self.open_rows.pop(j)[0]]
+            for name, (kind, fill, _) in VARIABLES.items():
+                column = CellRecord._fields.index(name)
+                values = np.array([fill if cell is None else cell[column] for cell in cells], dtype=kind)
+                self.vars[name][run[0]:run[-1] + 1, :] = values.reshape(len(run), self.nx)
 
     def close(self, complete: bool) -> None:
-        for j in sorted(self.open_rows):
-            self._write_row(j)
+        self._write_rows(sorted(self.open_rows))
         self.ds.complete = int(complete)
         self.ds.close()
 
