@@ -348,8 +348,9 @@ class FmuSession:
         self._time = now.value
         if status > FMI2_WARNING:
             raise self._fail(f"{BATCH_SYMBOL}: period {done + 1} of {n}, at tau = {self._time:.17g}", status)
-        bad = np.flatnonzero(~np.isfinite(out[:done]).all(axis=1))
-        if done < n or bad.size:  # a record read with fmi2Warning ends the batch
+        # one test of the whole window first: finding the row (a test per row) costs three times as much
+        if done < n or not np.isfinite(out[:done]).all():  # a record read with fmi2Warning ends the batch
+            bad = np.flatnonzero(~np.isfinite(out[:done]).all(axis=1))
             row = int(bad[0]) if bad.size else done - 1
             raise FmuError(f"the FMU returned a non-finite output with status OK after the step to "
                            f"tau = {self._time - (done - 1 - row) * self._period:.17g}")
