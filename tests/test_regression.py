@@ -99,6 +99,15 @@ def test_aperiodic_label_changes_are_notes(current):
     assert any(name in n and "aperiodic" in n for n in notes)
 
 
+def test_aperiodic_impact_type_changes_are_notes(current):
+    name, row = next((n, r) for n, r in current["labels"].items() if r["robust"] and not r["period"])
+    bad = copy.deepcopy(current)
+    bad["labels"][name]["impact"] = "II" if row["impact"] != "II" else "III"
+    notes = []
+    assert compare(bad, current, notes) == []
+    assert any(name in n and "impact golden" in n and "aperiodic" in n for n in notes)
+
+
 def test_periodic_lle_beyond_the_direction_term_is_reported(current):
     name = _robust_periodic(current)
     bad = copy.deepcopy(current)

@@ -24,11 +24,13 @@ periodic cycle) a run ends on can change with a round-off-level change of the
 integrator. Two builds of the exact solver that agree with the scipy oracle
 to ~1e-9 over 20 periods gave different labels at 11 of the 56 check points.
 A label is therefore compared exactly only where the golden run was robust
-(all probes ended on the same attractor, with the same impact type); elsewhere
-a change is printed as a note. In a chaotic window the impact type depends on
-whether the window holds a rare back-side impact: at Omega = 1.55 and 1.575 the
-probes disagree on it, so there it is not robust either. Aperiodic labels (chaos, quasi-periodic, unresolved) count as one class,
-since a chaotic window's label depends on statistics near their thresholds. The LLE of a periodic orbit over a finite window carries a bounded
+(all probes ended on the same attractor); elsewhere a change is printed as a
+note. Aperiodic labels (chaos, quasi-periodic, unresolved) count as one class,
+since a chaotic window's label depends on statistics near their thresholds;
+for the same reason the impact type is not compared between two aperiodic
+labels: it says whether the window held a back-side impact, which a chaotic
+window at Omega = 1.55 or 1.575 does in some runs and not in others (of the six
+runs of Omega = 1.55, probes included, three had one). The LLE of a periodic orbit over a finite window carries a bounded
 term that depends on the tangent direction at the window's start (about
 ``1 / (n_sample T)``), so it is compared on that scale.
 """
@@ -109,10 +111,7 @@ def _check_point(system: GearSystem, lengths: OrbitSettings, param: str, value: 
     system = system.with_value(param, value)
     runs = [analyse_point(system, lengths, dx, dv) for dx, dv in ((0.0, 0.0),) + PROBES]
     point = runs[0]
-    # the impact type of an aperiodic window is a statistic of it (whether the window holds a
-    # back-side impact): robust only where every probe's window agrees on it too
-    robust = all(same_attractor(point.orbit, other.orbit, point.motion, other.motion) and other.impact == point.impact
-                 for other in runs[1:])
+    robust = all(same_attractor(point.orbit, other.orbit, point.motion, other.motion) for other in runs[1:])
     n = point.motion.period
     cycle = sorted(map(tuple, point.orbit.poincare[-n:].tolist())) if n else None
     return {
@@ -179,7 +178,7 @@ def _compare_labels(golden: dict, current: dict, notes: list[str]) -> list[str]:
         if not g.get("robust", True):
             notes.extend(f"{line} (not robust in golden: not compared)" for line in lines)
             continue
-        if changed == ["label"] and g.get("label") in APERIODIC and c.get("label") in APERIODIC:
+        if g.get("label") in APERIODIC and c.get("label") in APERIODIC and set(changed) <= {"label", "impact"}:
             notes.extend(f"{line} (both aperiodic: not compared)" for line in lines)
             continue
         out.extend(lines)
@@ -229,8 +228,9 @@ def compare(golden: dict, current: dict, notes: list[str] | None = None) -> list
 
     At check points that were robust in the golden run (the probes ended on
     the same attractor) labels, periods and impact types must match exactly
-    and a periodic LLE within its finite-time direction term; elsewhere
-    label changes are appended to ``notes`` instead. Poincaré cycles (as sets)
+    (between aperiodic labels neither the label nor the impact type) and a
+    periodic LLE within its finite-time direction term; elsewhere label
+    changes are appended to ``notes`` instead. Poincaré cycles (as sets)
     and grid percentages must agree within :data:`TOLERANCES`. An empty list
     means no regression.
     """
