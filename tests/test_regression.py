@@ -90,22 +90,15 @@ def test_label_change_at_a_point_that_was_not_robust_is_a_note(current):
     assert any(name in n and "not robust" in n for n in notes)
 
 
-def test_aperiodic_label_changes_are_notes(current):
+@pytest.mark.parametrize("field, values", [("label", ("unresolved", "chaos")), ("impact", ("II", "III"))])
+def test_aperiodic_label_and_impact_type_changes_are_notes(current, field, values):
+    """Between aperiodic labels the label and the impact type are statistics of the window."""
     name, row = next((n, r) for n, r in current["labels"].items() if r["robust"] and not r["period"])
     bad = copy.deepcopy(current)
-    bad["labels"][name]["label"] = "unresolved" if row["label"] != "unresolved" else "chaos"
+    bad["labels"][name][field] = values[0] if row[field] != values[0] else values[1]
     notes = []
     assert compare(bad, current, notes) == []
-    assert any(name in n and "aperiodic" in n for n in notes)
-
-
-def test_aperiodic_impact_type_changes_are_notes(current):
-    name, row = next((n, r) for n, r in current["labels"].items() if r["robust"] and not r["period"])
-    bad = copy.deepcopy(current)
-    bad["labels"][name]["impact"] = "II" if row["impact"] != "II" else "III"
-    notes = []
-    assert compare(bad, current, notes) == []
-    assert any(name in n and "impact golden" in n and "aperiodic" in n for n in notes)
+    assert any(name in n and f"{field} golden" in n and "aperiodic" in n for n in notes)
 
 
 def test_periodic_lle_beyond_the_direction_term_is_reported(current):
