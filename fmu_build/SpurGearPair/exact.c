@@ -829,7 +829,7 @@ typedef struct {
 } Node;
 
 /* A piece the cell walk traverses: its system, start, particular solution there and the bounds
- * b[n] >= |X^(n)|, n = 1 .. 8, over all of it. */
+ * b[n] >= |X^(n)|, n = 6 .. 8, over all of it (derivative_bounds). */
 typedef struct {
     const LinearPiece *L;
     const LevelFlow *F; /* the whole level's precomputed flow when the piece is one, else NULL */
@@ -894,7 +894,7 @@ static void node_from(const Walk *w, const CellPiece *c, const Node *ref, double
 }
 
 /* The sign of f over a cell of length h (+1, -1, or 0 when not proved) from f, f', f'' at both
- * ends and B >= |f^(6)| over it; 'scale' sizes the rounding in the end values. */
+ * ends and B >= |f^(6)| over it; the margin 1e-13 of the terms covers rounding in the end values. */
 static int cell_sign(double f0, double d0, double dd0, double f1, double d1, double dd1, double h, double B) {
     const double a = 0.2 * h, q = 0.05 * h * h;
     const double c[6] = {f0, f0 + a * d0, f0 + 2.0 * a * d0 + q * dd0, f1 - 2.0 * a * d1 + q * dd1, f1 - a * d1, f1};
