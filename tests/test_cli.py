@@ -225,11 +225,17 @@ def test_plot_orbit_writes_four_figures(tmp_path):
         assert (tmp_path / f"{name}.png").stat().st_size > 1000, name
 
 
+#: ``python -m pysim`` with Ctrl-C's default handler: a test run started with SIGINT ignored (a background job of
+#: a non-interactive shell) passes that on to its children, and the interrupt a test sends would be lost.
+PYSIM_WITH_SIGINT = ("import runpy, signal; signal.signal(signal.SIGINT, signal.default_int_handler); "
+                     "runpy.run_module('pysim', run_name='__main__', alter_sys=True)")
+
+
 def test_interrupted_sweep_keeps_its_rows(tmp_path):
     out = tmp_path / "long"
     csv_path = out / "sweep.csv"
-    proc = subprocess.Popen([sys.executable, "-m", "pysim", "sweep", "--param", "Omega", "--start", "0.7", "--stop",
-                             "1.7", "--points", "3000", "--jobs", "1", "--out", str(out)], cwd=ROOT,
+    proc = subprocess.Popen([sys.executable, "-c", PYSIM_WITH_SIGINT, "sweep", "--param", "Omega", "--start", "0.7",
+                             "--stop", "1.7", "--points", "3000", "--jobs", "1", "--out", str(out)], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
