@@ -1177,6 +1177,12 @@ int exact_advance(const ExactSolver *s, ModelData *m, int64_t n_end, double offs
             if (cells) {
                 const LevelFlow *F = &s->level[m->level][m->contact + 1];
                 const int whole = o == o_begin && o == F->start && o_stop == F->end;
+                /* a whole level shorter than a cell (a many-level profile): the certified step's
+                 * precomputed whole-level flow is cheaper than a cell's test */
+                if (whole && o_stop - o < s->piece[m->level][m->contact + 1].cell) {
+                    cells = 0;
+                    continue;
+                }
                 int declined;
                 o = cell_walk(&w, o, o_stop, whole ? F : NULL, &declined);
                 cells = !declined;
