@@ -228,6 +228,18 @@ static inline State flow_apply(const Mat2 *E, State y0, State p0, State p1) {
     return y;
 }
 
+/* The product A B of two flow matrices (the flow over B's time, then over A's). */
+static inline Mat2 mat2_mul(const Mat2 *A, const Mat2 *B) {
+    return (Mat2){A->e11 * B->e11 + A->e12 * B->e21, A->e11 * B->e12 + A->e12 * B->e22,
+                  A->e21 * B->e11 + A->e22 * B->e21, A->e21 * B->e12 + A->e22 * B->e22};
+}
+
+/* The phase theta advanced by an angle with cosine c and sine s (the angle-addition formulas). */
+static inline Phase phase_rotated(const Phase *ph, double theta, double c, double s) {
+    const Phase r = {theta, ph->sn * c + ph->cs * s, ph->cs * c - ph->sn * s};
+    return r;
+}
+
 /* State after local time h from y0 (p0 = particular at the start); 'end' is
  * the phase at the end, which the caller keeps for the next step. */
 static State advance_state(const LinearPiece *L, const ModelData *m, State y0, State p0, const Phase *end,
@@ -638,12 +650,15 @@ static double step_size(const Walk *w, const Point *p, int *monotone) {
 
 /* The end of a step to yn with flow E: the tangent, the step Jacobian, the
  * extremes (at the step's end: a step never passes a turning point). */
+static inline void note_extreme(ModelData *m, double x) {
+    if (x < m->x_min) m->x_min = x;
+    if (x > m->x_max) m->x_max = x;
+}
+
 static inline void finish_step(Walk *w, State yn, const Mat2 *E) {
-    ModelData *m = w->m;
     apply_flow(w, E);
     w->y = yn;
-    if (yn.x < m->x_min) m->x_min = yn.x;
-    if (yn.x > m->x_max) m->x_max = yn.x;
+    note_extreme(w->m, yn.x);
     const double norm2 = w->tx * w->tx + w->tv * w->tv;
     if (norm2 > 1e200 || norm2 < 1e-200) {
         const double norm = sqrt(norm2);
@@ -859,15 +874,14 @@ static void node_level_end(const Walk *w, const CellPiece *c, Node *n) {
     n->t = c->H;
     n->E = (Mat2){F->e11, F->e12, F->e21, F->e22};
     n->ph = (Phase){F->theta_end, F->sn_end, F->cs_end};
-    const double hx = c->y0.x - F->p0x, hv = c->y0.v - F->p0v;
-    n->y = (State){F->e11 * hx + F->e12 * hv + F->p1x, F->e21 * hx + F->e22 * hv + F->p1v};
+    n->y = flow_apply(&n->E, c->y0, (State){F->p0x, F->p0v}, (State){F->p1x, F->p1v});
     node_derivatives(w, c->L, n);
 }
 
 /* The node at local time ref->t + d from the node ref by the flow over d and the phase rotated by
  * Omega d (ref->E composed with the flow): the two pairs of sine and cosine have arguments of at
- * most about a cell's span, for which musl needs no costly argument reduction. 'flow' gives the
- * flow over d when it is precomputed (a standard cell, d = L->cell), else NULL. */
+ * most about a cell's span, for which musl needs no costly argument reduction; over a standard
+ * cell (d = L->cell) both are precomputed (cells_setup). */
 static void node_from(const Walk *w, const CellPiece *c, const Node *ref, double d, Node *n) {
     const LinearPiece *L = c->L;
     Mat2 F;
@@ -880,24 +894,30 @@ static void node_from(const Walk *w, const CellPiece *c, const Node *ref, double
         sin_cos(w->W * d, &rs, &rc);
     }
     n->t = ref->t + d;
-    n->ph.theta = w->W * (c->o + n->t) + w->m->phi_reduced;
-    n->ph.sn = ref->ph.sn * rc + ref->ph.cs * rs;
-    n->ph.cs = ref->ph.cs * rc - ref->ph.sn * rs;
+    n->ph = phase_rotated(&ref->ph, w->W * (c->o + n->t) + w->m->phi_reduced, rc, rs);
     State p1 = periodic_particular(L, w->W, &n->ph, d);
     p1.x += cx;
     p1.v += cv;
     n->y = flow_apply(&F, ref->y, particular_start(L, w->W, &ref->ph), p1);
-    const Mat2 *E = &ref->E;
-    n->E = (Mat2){F.e11 * E->e11 + F.e12 * E->e21, F.e11 * E->e12 + F.e12 * E->e22,
-                  F.e21 * E->e11 + F.e22 * E->e21, F.e21 * E->e12 + F.e22 * E->e22};
+    n->E = mat2_mul(&F, &ref->E);
     node_derivatives(w, L, n);
+}
+
+/* The Bernstein coefficients c[0..5] over [0, 1] of the quintic Hermite interpolant of f over a cell
+ * of length h, from f, f', f'' at both ends. */
+static void hermite_bernstein(double f0, double d0, double dd0, double f1, double d1, double dd1, double h,
+                              double c[6]) {
+    const double a = 0.2 * h, q = 0.05 * h * h;
+    c[0] = f0, c[1] = f0 + a * d0, c[2] = f0 + 2.0 * a * d0 + q * dd0;
+    c[3] = f1 - 2.0 * a * d1 + q * dd1, c[4] = f1 - a * d1, c[5] = f1;
 }
 
 /* The sign of f over a cell of length h (+1, -1, or 0 when not proved) from f, f', f'' at both
  * ends and B >= |f^(6)| over it; the margin 1e-13 of the terms covers rounding in the end values. */
 static int cell_sign(double f0, double d0, double dd0, double f1, double d1, double dd1, double h, double B) {
     const double a = 0.2 * h, q = 0.05 * h * h;
-    const double c[6] = {f0, f0 + a * d0, f0 + 2.0 * a * d0 + q * dd0, f1 - 2.0 * a * d1 + q * dd1, f1 - a * d1, f1};
+    double c[6];
+    hermite_bernstein(f0, d0, dd0, f1, d1, dd1, h, c);
     const double h3 = h * h * h;
     const double err = B * (h3 * h3) * (1.0 / 46080.0) * (1.0 + 1e-10) +
                        1e-13 * (fabs(f0) + fabs(f1) + a * (fabs(d0) + fabs(d1)) + q * (fabs(dd0) + fabs(dd1))) + 1e-300;
@@ -924,9 +944,9 @@ static void node_g(const Node *n, int kind, double sign, double level, double g[
  * by Newton on it from the secant, safeguarded by its bracket: the guess for cell_land, needed only
  * to the interpolant's own accuracy. */
 static double hermite_root(const double ga[5], const double gb[5], double h) {
-    const double a = 0.2 * h, q = 0.05 * h * h;
-    const double c0 = ga[0], c1 = ga[0] + a * ga[1], c2 = ga[0] + 2.0 * a * ga[1] + q * ga[2];
-    const double c3 = gb[0] - 2.0 * a * gb[1] + q * gb[2], c4 = gb[0] - a * gb[1], c5 = gb[0];
+    double b[6];
+    hermite_bernstein(ga[0], ga[1], ga[2], gb[0], gb[1], gb[2], h, b);
+    const double c0 = b[0], c1 = b[1], c2 = b[2], c3 = b[3], c4 = b[4], c5 = b[5];
     /* power basis: p(s) = sum k_i s^i */
     const double k1 = 5.0 * (c1 - c0), k2 = 10.0 * (c2 - 2.0 * c1 + c0), k3 = 10.0 * (c3 - 3.0 * c2 + 3.0 * c1 - c0);
     const double k4 = 5.0 * (c4 - 4.0 * c3 + 6.0 * c2 - 4.0 * c1 + c0);
@@ -969,15 +989,12 @@ static Node node_shift(const Walk *w, const CellPiece *c, const Node *n, double 
         P[0] = p0, P[1] = p1, P[2] = p2, P[3] = p3;
         S[0] += coef[i] * P[0], S[1] += coef[i] * P[1], S[2] += coef[i] * P[2], S[3] += coef[i] * P[3];
     }
-    const Mat2 *E = &n->E;
-    r.E = (Mat2){S[0] * E->e11 + S[1] * E->e21, S[0] * E->e12 + S[1] * E->e22, S[2] * E->e11 + S[3] * E->e21,
-                 S[2] * E->e12 + S[3] * E->e22};
+    const Mat2 shift = {S[0], S[1], S[2], S[3]};
+    r.E = mat2_mul(&shift, &n->E);
     const double u = w->W * d, u2 = u * u;
     const double cu = 1.0 - 0.5 * u2 * (1.0 - u2 * (1.0 / 12.0) * (1.0 - u2 * (1.0 / 30.0)));
     const double su = u * (1.0 - u2 * (1.0 / 6.0) * (1.0 - u2 * 0.05 * (1.0 - u2 * (1.0 / 42.0))));
-    r.ph.theta = w->W * (c->o + r.t) + w->m->phi_reduced;
-    r.ph.sn = n->ph.sn * cu + n->ph.cs * su;
-    r.ph.cs = n->ph.cs * cu - n->ph.sn * su;
+    r.ph = phase_rotated(&n->ph, w->W * (c->o + r.t) + w->m->phi_reduced, cu, su);
     node_derivatives(w, c->L, &r);
     return r;
 }
@@ -1116,8 +1133,7 @@ static double cell_walk(Walk *w, double o, double o_stop, const LevelFlow *F, in
                 if (fabs(c.bd[j].sign * (tp.y.x - c.bd[j].level)) <= CELL_NEAR) goto decline;
             crossed = cell_crossing(w, &c, &na, &tp, dir, &at);
             if (crossed == -1) {
-                if (tp.y.x < m->x_min) m->x_min = tp.y.x;
-                if (tp.y.x > m->x_max) m->x_max = tp.y.x;
+                note_extreme(m, tp.y.x);
                 crossed = cell_crossing(w, &c, &tp, &nb, -dir, &at);
             }
         } else
@@ -1130,8 +1146,7 @@ static double cell_walk(Walk *w, double o, double o_stop, const LevelFlow *F, in
             return o_at;
         }
         cell_arm(w, &c, &nb);
-        if (nb.y.x < m->x_min) m->x_min = nb.y.x;
-        if (nb.y.x > m->x_max) m->x_max = nb.y.x;
+        note_extreme(m, nb.y.x);
         na = nb;
         h = 2.0 * hh < h0 ? 2.0 * hh : h0;
     }
